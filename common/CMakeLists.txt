@@ -1,0 +1,9 @@
+# common/: configuration, errors, logging, units, mesh types and the file formats
+# shared by the stages. Each sub-folder is its own small library.
+add_library(valvesim_core core/error.cpp core/log.cpp)
+valvesim_target_defaults(valvesim_core)
+target_link_libraries(valvesim_core PUBLIC spdlog::spdlog fmt::fmt Eigen3::Eigen)
+
+add_subdirectory(config)
+add_subdirectory(io)
+add_subdirectory(mesh)

@@ -1,0 +1,1 @@
+# postprocess/ has no code yet: see postprocess/README.md

@@ -1,0 +1,1 @@
+# preprocess/ has no code yet: see preprocess/README.md
