@@ -2,7 +2,8 @@
 add_library(valvesim_warnings INTERFACE)
 target_compile_options(valvesim_warnings INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
-  -Wcast-align -Woverloaded-virtual -Wnull-dereference -Wimplicit-fallthrough>)
+  -Wcast-align -Woverloaded-virtual -Wimplicit-fallthrough
+  -Wno-missing-field-initializers>)
 if(VALVESIM_WERROR)
   target_compile_options(valvesim_warnings INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-Werror>)
 endif()

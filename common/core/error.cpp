@@ -1,29 +1,31 @@
 #include "common/core/error.hpp"
 
+#include <sstream>
+
 namespace valvesim {
 
 std::string format_error(const std::string& problem, const ErrorContext& where,
                          const std::string& fix) {
-  std::string out;
+  std::ostringstream out;
   if (!where.file.empty()) {
-    out += where.file;
-    if (where.line > 0) out += ":" + std::to_string(where.line);
-    out += ": ";
+    out << where.file;
+    if (where.line > 0) out << ':' << where.line;
+    out << ": ";
   }
   if (!where.field.empty()) {
-    out += "field '" + where.field + "'";
-    if (!where.value.empty()) out += " = " + where.value;
-    out += ": ";
+    out << "field '" << where.field << "'";
+    if (!where.value.empty()) out << " = " << where.value;
+    out << ": ";
   } else if (!where.value.empty()) {
-    out += "value '" + where.value + "': ";
+    out << "value '" << where.value << "': ";
   }
-  out += problem;
-  if (!out.empty() && out.back() != '.') out += ".";
+  out << problem;
+  if (problem.empty() || problem.back() != '.') out << '.';
   if (!fix.empty()) {
-    out += " Fix: " + fix;
-    if (out.back() != '.') out += ".";
+    out << " Fix: " << fix;
+    if (fix.back() != '.') out << '.';
   }
-  return out;
+  return out.str();
 }
 
 Error::Error(const std::string& problem, const ErrorContext& where, const std::string& fix)

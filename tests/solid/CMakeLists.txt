@@ -1,1 +1,4 @@
-# filled in by the owner of tests/solid
+add_executable(test_solid_unit test_materials.cpp test_element.cpp)
+valvesim_target_defaults(test_solid_unit)
+target_link_libraries(test_solid_unit PRIVATE valvesim_solid GTest::gtest_main)
+gtest_discover_tests(test_solid_unit PROPERTIES LABELS unit)

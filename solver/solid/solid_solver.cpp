@@ -1,0 +1,300 @@
+#include "solver/solid/solid_solver.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "common/core/log.hpp"
+#include "solver/solid/non_physical_state.hpp"
+
+namespace valvesim::solid {
+namespace {
+
+// Residual of one Newton iteration: free part of the out-of-balance force and the
+// force scale it is measured against.
+struct Residual {
+  Eigen::VectorXd free;
+  double norm = 0;
+  double scale = 0;
+};
+
+// Equation R(u) = 0 solved by Newton: the caller supplies the residual/tangent
+// assembly; Newton owns iteration, line search and the EAS update.
+using Assembler = std::function<void(SolidState&, bool with_tangent, Residual&)>;
+
+bool newton_solve(SolidSystem& system, SolidState& state, const NewtonSettings& s,
+                  const Assembler& assemble, StepInfo& info) {
+  Residual r;
+  assemble(state, true, r);
+  double energy0 = 0;
+  for (int it = 1; it <= s.max_iterations; ++it) {
+    system.factorize();
+    const Eigen::VectorXd du = system.solve(r.free);
+    const double g0 = du.dot(r.free);
+    if (it == 1) energy0 = std::abs(g0);
+    Eigen::VectorXd du_full = Eigen::VectorXd::Zero(system.num_dofs());
+    system.add_free(du_full, du);
+    const Eigen::VectorXd u0 = state.u;
+    double step = 1.0;
+    state.u = u0 + du_full;
+    system.update_eas(state, du_full);
+    Residual r1;
+    assemble(state, true, r1);
+    if (s.line_search) {
+      // Energy line search: accept the full step unless the directional
+      // derivative grows; otherwise one secant step on g(s) = du . R(u + s du).
+      const double g1 = du.dot(r1.free);
+      if (std::abs(g1) > 0.8 * std::abs(g0) && g1 * g0 < 0 && std::abs(g0 - g1) > 0) {
+        step = std::clamp(g0 / (g0 - g1), 0.1, 1.0);
+      } else if (g1 * g0 > 0 && r1.norm > r.norm && std::abs(g1) > std::abs(g0)) {
+        step = 0.5;
+      }
+      if (step != 1.0) {
+        state.u = u0 + step * du_full;
+        system.update_eas(state, step * du_full);
+        assemble(state, true, r1);
+      }
+    }
+    r = std::move(r1);
+    IterationInfo ii;
+    ii.iteration = it;
+    ii.residual_norm = r.norm;
+    ii.relative_residual = r.scale > 0 ? r.norm / r.scale : r.norm;
+    ii.energy_norm = std::abs(step * du.dot(r.free));
+    ii.line_search = step;
+    info.history.push_back(ii);
+    info.iterations = it;
+    log::debug("    iteration {:2d}: |R| = {:.3e} (relative {:.3e}), energy {:.3e}, line search {:.2f}",
+               it, r.norm, ii.relative_residual, std::abs(step * g0), step);
+    if (!std::isfinite(r.norm)) return false;
+    const bool by_residual = r.norm <= s.residual_tolerance * r.scale;
+    const bool by_energy = std::abs(step * g0) <= s.energy_tolerance * energy0 && it > 1;
+    if (by_residual || by_energy || r.norm == 0) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+bool run_static(SolidSystem& system, SolidState& state, const StaticSettings& settings,
+                const NewtonSettings& newton, const StepCallback& on_step,
+                ConvergenceFailure* failure) {
+  if (settings.increments < 1) throw std::invalid_argument("increments must be >= 1");
+  std::vector<double> marks = settings.report_at;
+  marks.push_back(1.0);
+  std::sort(marks.begin(), marks.end());
+  const double base = 1.0 / settings.increments;
+  double lambda = state.time;
+  double increment = base;
+  int step = 0;
+  AssembledForces forces;
+  const Assembler assemble = [&](SolidState& st, bool tangent, Residual& r) {
+    system.assemble(st, st.time, tangent, forces);
+    const Eigen::VectorXd full = forces.external - forces.internal;
+    r.free = system.free_part(full);
+    r.norm = r.free.norm();
+    r.scale = std::max({forces.internal.norm(), forces.external.norm(), 1e-300});
+  };
+  while (lambda < 1.0 - 1e-14) {
+    double target = std::min(lambda + increment, 1.0);
+    for (double m : marks) {
+      if (m > lambda + 1e-14 && m < target - 1e-14) {
+        target = m;
+        break;
+      }
+    }
+    if (1.0 - target < 1e-12) target = 1.0;
+    const SolidState saved = state;
+    StepInfo info;
+    info.step = step + 1;
+    info.time = target;
+    info.increment = target - lambda;
+    bool ok = false;
+    int cutbacks = 0;
+    std::string reason = "Newton did not converge";
+    for (;;) {
+      state.time = target;
+      system.apply_constraints(state, target);
+      try {
+        ok = newton_solve(system, state, newton, assemble, info);
+        if (!ok) reason = "Newton did not converge in " + std::to_string(newton.max_iterations) + " iterations";
+      } catch (const NonPhysicalState& e) {
+        ok = false;
+        reason = e.what();
+      }
+      if (ok) break;
+      if (++cutbacks > settings.max_cutbacks) break;
+      state = saved;
+      target = lambda + 0.5 * (target - lambda);
+      info = StepInfo{};
+      info.step = step + 1;
+      info.time = target;
+      info.increment = target - lambda;
+      log::info("  load factor {:.6g}: {}; cutting the increment to {:.3g}", lambda + 2 * info.increment,
+                reason, info.increment);
+    }
+    if (!ok) {
+      state = saved;
+      if (failure) *failure = {target, reason};
+      return false;
+    }
+    info.cutbacks = cutbacks;
+    info.converged = true;
+    info.strain_energy = forces.strain_energy;
+    info.external_work = forces.external.dot(state.u);
+    ++step;
+    log::info("  step {:4d}  load factor {:.6g}  iterations {:2d}  |R|/scale {:.2e}", step, target,
+              info.iterations, info.history.empty() ? 0.0 : info.history.back().relative_residual);
+    lambda = target;
+    // Grow back towards the base increment after a cut-back.
+    increment = std::min(base, (cutbacks > 0 ? 1.0 : 1.5) * info.increment);
+    if (cutbacks == 0) increment = std::max(increment, std::min(base, info.increment));
+    if (on_step && !on_step(state, info)) return true;
+  }
+  return true;
+}
+
+bool run_dynamic(SolidSystem& system, SolidState& state, const DynamicSettings& settings,
+                 const NewtonSettings& newton, const StepCallback& on_step,
+                 ConvergenceFailure* failure) {
+  if (!(settings.dt > 0)) throw std::invalid_argument("dt must be positive");
+  double am = 0, af = 0, beta = settings.beta, gamma = settings.gamma;
+  if (settings.scheme == DynamicScheme::kGeneralizedAlpha) {
+    const double rho = settings.rho_inf;
+    am = (2 * rho - 1) / (rho + 1);
+    af = rho / (rho + 1);
+    beta = 0.25 * (1 - am + af) * (1 - am + af);
+    gamma = 0.5 - am + af;
+  }
+  AssembledForces forces;
+  // Initial acceleration from equilibrium on the free dofs.
+  system.apply_constraints(state, state.time);
+  system.assemble(state, state.time, true, forces);
+  {
+    // Constrained dofs keep their given acceleration (zero by default).
+    system.clear_tangent();
+    system.add_mass_to_tangent(1.0);
+    system.factorize();
+    Eigen::VectorXd constrained_a = state.a;
+    for (int i = 0; i < system.num_dofs(); ++i) {
+      if (system.equations()[i] >= 0) constrained_a(i) = 0;
+    }
+    const Eigen::VectorXd rhs =
+        system.free_part(forces.external - forces.internal - system.mass_times(constrained_a));
+    const Eigen::VectorXd a_free = system.solve(rhs);
+    Eigen::VectorXd a_full = state.a;
+    for (int i = 0; i < system.num_dofs(); ++i) {
+      if (system.equations()[i] >= 0) a_full(i) = a_free(system.equations()[i]);
+    }
+    state.a = a_full;
+  }
+  Eigen::VectorXd fint_n = forces.internal, fext_n = forces.external;
+  double work = 0;
+  int step = 0;
+  const double t_end = settings.end_time;
+  double dt = settings.dt;
+  while (state.time < t_end - 1e-12 * settings.dt) {
+    double h = std::min(dt, t_end - state.time);
+    const SolidState saved = state;
+    StepInfo info;
+    bool ok = false;
+    int cutbacks = 0;
+    std::string reason;
+    for (;;) {
+      const double t1 = saved.time + h;
+      const Eigen::VectorXd& un = saved.u;
+      const Eigen::VectorXd& vn = saved.v;
+      const Eigen::VectorXd& an = saved.a;
+      const double c0 = 1.0 / (beta * h * h);
+      // Newmark relations for all dofs, given u_{n+1}.
+      auto kinematics = [&](SolidState& st) {
+        st.a = c0 * (st.u - un - h * vn) - (0.5 / beta - 1) * an;
+        st.v = vn + h * ((1 - gamma) * an + gamma * st.a);
+      };
+      const Assembler assemble = [&](SolidState& st, bool tangent, Residual& r) {
+        kinematics(st);
+        system.assemble(st, t1, tangent, forces, 1 - af);
+        if (tangent) system.add_mass_to_tangent((1 - am) * c0);
+        const Eigen::VectorXd am_acc = (1 - am) * st.a + am * an;
+        const Eigen::VectorXd full = (1 - af) * (forces.external - forces.internal) +
+                                     af * (fext_n - fint_n) - system.mass_times(am_acc);
+        r.free = system.free_part(full);
+        r.norm = r.free.norm();
+        r.scale = std::max({forces.internal.norm(), forces.external.norm(),
+                            system.mass_times(st.a).norm(), 1e-300});
+      };
+      state = saved;
+      state.time = t1;
+      // Predictor: constant velocity (u_{n+1} = u_n + h v_n); constraints at t1.
+      state.u = un + h * vn + 0.5 * h * h * an;
+      system.apply_constraints(state, t1);
+      info = StepInfo{};
+      info.step = step + 1;
+      info.time = t1;
+      info.increment = h;
+      try {
+        ok = newton_solve(system, state, newton, assemble, info);
+        if (!ok) reason = "Newton did not converge in " + std::to_string(newton.max_iterations) + " iterations";
+      } catch (const NonPhysicalState& e) {
+        ok = false;
+        reason = e.what();
+      }
+      if (ok) break;
+      if (++cutbacks > settings.max_cutbacks) break;
+      h *= 0.5;
+      log::info("  t = {:.6g}: {}; cutting the time step to {:.3g}", saved.time, reason, h);
+    }
+    if (!ok) {
+      state = saved;
+      if (failure) *failure = {saved.time + h, reason};
+      return false;
+    }
+    work += 0.5 * (forces.external + fext_n).dot(state.u - saved.u);
+    fint_n = forces.internal;
+    fext_n = forces.external;
+    ++step;
+    info.cutbacks = cutbacks;
+    info.converged = true;
+    info.strain_energy = forces.strain_energy;
+    info.kinetic_energy = 0.5 * state.v.dot(system.mass_times(state.v));
+    info.external_work = work;
+    log::debug("  step {:5d}  t {:.6g}  iterations {:2d}", step, state.time, info.iterations);
+    if (on_step && !on_step(state, info)) return true;
+    if (cutbacks > 0) dt = std::max(h, dt * 0.5);
+  }
+  return true;
+}
+
+std::vector<double> natural_frequencies(SolidSystem& system, int count,
+                                        std::vector<Eigen::VectorXd>* modes) {
+  const int n = system.num_free();
+  if (n > 6000) {
+    throw std::runtime_error("modal analysis is dense and limited to 6000 free dofs; this model has " +
+                             std::to_string(n));
+  }
+  SolidState st;
+  st.resize(system.model());
+  AssembledForces f;
+  system.assemble(st, 0.0, true, f);
+  const Eigen::MatrixXd k = Eigen::MatrixXd(system.tangent());
+  system.clear_tangent();
+  system.add_mass_to_tangent(1.0);
+  const Eigen::MatrixXd m = Eigen::MatrixXd(system.tangent());
+  const Eigen::MatrixXd ks = 0.5 * (k + k.transpose());
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eig(ks, 0.5 * (m + m.transpose()));
+  if (eig.info() != Eigen::Success) throw std::runtime_error("generalised eigen-solve failed");
+  std::vector<double> freq;
+  for (int i = 0; i < std::min(count, n); ++i) {
+    freq.push_back(std::sqrt(std::max(eig.eigenvalues()(i), 0.0)) / (2 * std::numbers::pi));
+    if (modes) {
+      Eigen::VectorXd full = Eigen::VectorXd::Zero(system.num_dofs());
+      system.add_free(full, eig.eigenvectors().col(i));
+      modes->push_back(full);
+    }
+  }
+  return freq;
+}
+
+}  // namespace valvesim::solid

@@ -1,0 +1,93 @@
+#pragma once
+// Nonlinear solution procedures for the solid: Newton-Raphson with the
+// consistent tangent and an energy line search (Crisfield), static load
+// stepping with automatic cut-back, and implicit dynamics with Newmark
+// (beta, gamma) or the generalised-alpha method (Chung & Hulbert 1993,
+// J. Appl. Mech. 60:371) parametrised by the spectral radius rho_inf:
+//   alpha_m = (2 rho - 1)/(rho + 1), alpha_f = rho/(rho + 1),
+//   beta = (1 - alpha_m + alpha_f)^2 / 4, gamma = 1/2 - alpha_m + alpha_f,
+// balance at the intermediate point:
+//   M a_{n+1-alpha_m} + (1-alpha_f) f_int(u_{n+1}) + alpha_f f_int(u_n)
+//     = (1-alpha_f) f_ext(t_{n+1}) + alpha_f f_ext(t_n).
+// Newmark is the case alpha_m = alpha_f = 0; (1/4, 1/2) is the trapezoidal rule.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "solver/solid/solid_system.hpp"
+
+namespace valvesim::solid {
+
+struct NewtonSettings {
+  int max_iterations = 25;
+  double residual_tolerance = 1e-8;  ///< ||R|| <= tol * force scale (max of |f_int|, |f_ext|)
+  double energy_tolerance = 1e-20;   ///< |du.R| <= tol * |du_0.R_0| (first iteration)
+  bool line_search = true;
+};
+
+struct IterationInfo {
+  int iteration = 0;
+  double residual_norm = 0;
+  double relative_residual = 0;
+  double energy_norm = 0;
+  double line_search = 1;
+};
+
+struct StepInfo {
+  int step = 0;
+  double time = 0;  ///< load factor (static) or time (dynamic)
+  double increment = 0;
+  int iterations = 0;
+  int cutbacks = 0;
+  bool converged = false;
+  std::vector<IterationInfo> history;
+  double strain_energy = 0;
+  double kinetic_energy = 0;
+  double external_work = 0;  ///< accumulated (dynamic) or current f_ext . u (static)
+};
+
+struct StaticSettings {
+  int increments = 10;               ///< initial uniform increments of the load factor
+  int max_cutbacks = 10;             ///< halvings of an increment before giving up
+  std::vector<double> report_at;     ///< load factors that must be hit exactly
+};
+
+enum class DynamicScheme { kNewmark, kGeneralizedAlpha };
+struct DynamicSettings {
+  DynamicScheme scheme = DynamicScheme::kNewmark;
+  double beta = 0.25, gamma = 0.5;  ///< Newmark parameters
+  double rho_inf = 0.8;             ///< generalised-alpha spectral radius at infinity
+  double dt = 0;
+  double end_time = 0;
+  int max_cutbacks = 6;
+};
+
+/// Called after each converged step; return false to stop early.
+using StepCallback = std::function<bool(const SolidState&, const StepInfo&)>;
+
+/// Raised (as valvesim::Error by the callers' policy) when an increment cannot
+/// converge even after max_cutbacks halvings.
+struct ConvergenceFailure {
+  double time = 0;
+  std::string reason;
+};
+
+/// Solves the static problem from load factor 0 to 1. Returns false (and fills
+/// failure) if an increment could not converge.
+bool run_static(SolidSystem& system, SolidState& state, const StaticSettings& settings,
+                const NewtonSettings& newton, const StepCallback& on_step,
+                ConvergenceFailure* failure);
+
+/// Implicit dynamics from state.time to settings.end_time. The initial
+/// acceleration is computed from equilibrium (M a0 = f_ext - f_int).
+bool run_dynamic(SolidSystem& system, SolidState& state, const DynamicSettings& settings,
+                 const NewtonSettings& newton, const StepCallback& on_step,
+                 ConvergenceFailure* failure);
+
+/// Undamped natural frequencies [Hz] (lowest count) about the reference state,
+/// by a dense generalised eigen-solve (Eigen) of K phi = omega^2 M phi on the free
+/// dofs; intended for models up to a few thousand free dofs (throws otherwise).
+std::vector<double> natural_frequencies(SolidSystem& system, int count,
+                                        std::vector<Eigen::VectorXd>* modes = nullptr);
+
+}  // namespace valvesim::solid
