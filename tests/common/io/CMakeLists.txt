@@ -1,1 +1,12 @@
-# filled in by the owner of tests/common/io
+# Unit tests of valvesim_io. VTK is linked only so the .pvd test can check the file
+# with VTK's own XML parser (an independent reader, not our hand-written one).
+add_executable(test_io
+  atomic_file_test.cpp
+  csv_writer_test.cpp
+  hdf5_file_test.cpp
+  pvd_writer_test.cpp
+  vtu_writer_test.cpp)
+valvesim_target_defaults(test_io)
+target_link_libraries(test_io PRIVATE valvesim_io GTest::gtest_main ${VTK_LIBRARIES})
+vtk_module_autoinit(TARGETS test_io MODULES ${VTK_LIBRARIES})
+gtest_discover_tests(test_io PROPERTIES LABELS unit)

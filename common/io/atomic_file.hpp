@@ -1,0 +1,56 @@
+#pragma once
+// valvesim::io::AtomicFile — write a file under a temporary name, then rename it.
+//
+// A rename within one folder is atomic on POSIX file systems, so a reader (or a
+// restarted run) sees either the previous complete file or the new complete file,
+// never a half-written one. Usage:
+//
+//   io::AtomicFile out("results/step_0001.vtu");   // creates "results/" if needed
+//   write_something_to(out.temp_path());            // any writer that takes a path
+//   out.commit();                                    // rename onto the target
+//
+// If commit() is never reached (an exception, an early return), the destructor
+// removes the temporary file and the target is left untouched. fsync is not done:
+// the guarantee is about interrupted processes, not about power loss.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace valvesim::io {
+
+class AtomicFile {
+ public:
+  /// Prepares a temporary path "<target>.tmp.<pid>.<n>" in the target's folder and
+  /// creates that folder if it does not exist. Nothing is written yet.
+  /// @throws valvesim::Error if the folder cannot be created.
+  explicit AtomicFile(std::filesystem::path target);
+  ~AtomicFile();
+
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  AtomicFile(AtomicFile&& other) noexcept;
+  AtomicFile& operator=(AtomicFile&& other) noexcept;
+
+  const std::filesystem::path& target() const { return target_; }
+  const std::filesystem::path& temp_path() const { return temp_; }
+  bool committed() const { return committed_; }
+
+  /// Renames the temporary file onto the target (replacing an existing target).
+  /// @throws valvesim::Error if the temporary file is missing or the rename fails;
+  ///         the temporary file is then still removed by the destructor.
+  void commit();
+
+  /// Removes the temporary file now (also done by the destructor if not committed).
+  void discard() noexcept;
+
+ private:
+  std::filesystem::path target_;
+  std::filesystem::path temp_;
+  bool committed_ = false;
+};
+
+/// Writes `content` to `path` atomically (temporary file + rename).
+/// @throws valvesim::Error naming the path, the OS error and a fix.
+void write_text_atomic(const std::filesystem::path& path, const std::string& content);
+
+}  // namespace valvesim::io

@@ -1,0 +1,148 @@
+#include "common/io/csv_writer.hpp"
+
+#include <fmt/format.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <iterator>
+#include <stdexcept>
+#include <system_error>
+#include <utility>
+
+#include "common/core/error.hpp"
+#include "common/io/file_context.hpp"
+
+namespace valvesim::io {
+namespace {
+
+const char* const kWriteFix = "check that the folder is writable and the disk is not full";
+
+std::string quote_if_needed(const std::string& name) {
+  if (name.find_first_of(",\"\r\n") == std::string::npos) return name;
+  std::string out = "\"";
+  for (char c : name) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+void append_value(std::string& line, double v) {
+  if (std::isnan(v)) {
+    line += "nan";
+  } else if (std::isinf(v)) {
+    line += v > 0 ? "inf" : "-inf";
+  } else {
+    fmt::format_to(std::back_inserter(line), "{:.17g}", v);
+  }
+}
+
+}  // namespace
+
+CsvWriter::CsvWriter(std::filesystem::path path, std::vector<std::string> columns)
+    : path_(std::move(path)), columns_(std::move(columns)) {
+  if (columns_.empty()) {
+    throw std::invalid_argument("CsvWriter('" + path_.string() + "'): no columns given");
+  }
+  partial_ = path_;
+  partial_ += ".partial";
+  const std::filesystem::path folder = path_.parent_path();
+  if (!folder.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(folder, ec);
+    if (ec || !std::filesystem::is_directory(folder)) {
+      const std::string why = ec ? ec.message() : std::strerror(ENOTDIR);
+      throw Error("cannot create output folder '" + folder.string() + "': " + why,
+                  detail::file_context(path_),
+                  "check that the path is not under a regular file and that you have write "
+                  "permission there");
+    }
+  }
+  file_ = std::fopen(partial_.c_str(), "wb");
+  if (file_ == nullptr) {
+    const int err = errno;
+    throw Error("cannot create '" + partial_.string() + "': " + std::strerror(err),
+                detail::file_context(path_), kWriteFix);
+  }
+  std::string header;
+  for (std::size_t i = 0; i < columns_.size(); ++i) {
+    if (i > 0) header += ',';
+    header += quote_if_needed(columns_[i]);
+  }
+  header += '\n';
+  if (std::fputs(header.c_str(), file_) == EOF || std::fflush(file_) != 0) {
+    const int err = errno;
+    std::fclose(file_);
+    file_ = nullptr;
+    throw Error("cannot write '" + partial_.string() + "': " + std::strerror(err),
+                detail::file_context(path_), kWriteFix);
+  }
+}
+
+CsvWriter::CsvWriter(CsvWriter&& other) noexcept
+    : path_(std::move(other.path_)),
+      partial_(std::move(other.partial_)),
+      columns_(std::move(other.columns_)),
+      file_(std::exchange(other.file_, nullptr)),
+      rows_(other.rows_) {}
+
+CsvWriter& CsvWriter::operator=(CsvWriter&& other) noexcept {
+  if (this != &other) {
+    if (file_ != nullptr) std::fclose(file_);
+    path_ = std::move(other.path_);
+    partial_ = std::move(other.partial_);
+    columns_ = std::move(other.columns_);
+    file_ = std::exchange(other.file_, nullptr);
+    rows_ = other.rows_;
+  }
+  return *this;
+}
+
+CsvWriter::~CsvWriter() {
+  if (file_ != nullptr) std::fclose(file_);  // the .partial file stays
+}
+
+void CsvWriter::row(const std::vector<double>& values) {
+  if (file_ == nullptr) {
+    throw std::logic_error("CsvWriter('" + path_.string() + "'): row() after close()");
+  }
+  if (values.size() != columns_.size()) {
+    throw std::invalid_argument("CsvWriter('" + path_.string() + "'): row has " +
+                                std::to_string(values.size()) + " values, the table has " +
+                                std::to_string(columns_.size()) + " columns");
+  }
+  std::string line;
+  line.reserve(values.size() * 24);
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (i > 0) line += ',';
+    append_value(line, values[i]);
+  }
+  line += '\n';
+  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0) {
+    const int err = errno;
+    throw Error("cannot write row " + std::to_string(rows_ + 1) + " to '" + partial_.string() +
+                    "': " + std::strerror(err),
+                detail::file_context(path_), kWriteFix);
+  }
+  ++rows_;
+}
+
+void CsvWriter::close() {
+  if (file_ == nullptr) return;
+  std::FILE* f = std::exchange(file_, nullptr);
+  if (std::fclose(f) != 0) {
+    const int err = errno;
+    throw Error("cannot finish writing '" + partial_.string() + "': " + std::strerror(err) +
+                    "; the rows written so far are in that file",
+                detail::file_context(path_), kWriteFix);
+  }
+  if (std::rename(partial_.c_str(), path_.c_str()) != 0) {
+    const int err = errno;
+    throw Error("cannot rename '" + partial_.string() + "' onto this file: " + std::strerror(err) +
+                    "; the table is complete in the .partial file",
+                detail::file_context(path_), kWriteFix);
+  }
+}
+
+}  // namespace valvesim::io

@@ -1,0 +1,257 @@
+#include "common/io/pvd_writer.hpp"
+
+#include <fmt/format.h>
+
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <utility>
+
+#include "common/core/error.hpp"
+#include "common/io/atomic_file.hpp"
+#include "common/io/file_context.hpp"
+
+namespace valvesim::io {
+namespace {
+
+std::string xml_escape(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+std::string xml_unescape(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] != '&') {
+      out += s[i];
+      continue;
+    }
+    static const std::pair<const char*, char> kEntities[] = {
+        {"&amp;", '&'}, {"&lt;", '<'}, {"&gt;", '>'}, {"&quot;", '"'}, {"&apos;", '\''}};
+    bool matched = false;
+    for (const auto& [entity, c] : kEntities) {
+      const std::string e(entity);
+      if (s.compare(i, e.size(), e) == 0) {
+        out += c;
+        i += e.size() - 1;
+        matched = true;
+        break;
+      }
+    }
+    if (!matched) out += '&';
+  }
+  return out;
+}
+
+std::filesystem::path absolute_normal(const std::filesystem::path& p) {
+  return std::filesystem::absolute(p).lexically_normal();
+}
+
+int line_of(const std::string& text, std::size_t pos) {
+  int line = 1;
+  for (std::size_t i = 0; i < pos && i < text.size(); ++i) {
+    if (text[i] == '\n') ++line;
+  }
+  return line;
+}
+
+// Parses name="value" pairs of one element's tag body (between the name and '>').
+std::vector<std::pair<std::string, std::string>> parse_attributes(const std::string& body,
+                                                                  bool& ok) {
+  std::vector<std::pair<std::string, std::string>> out;
+  std::size_t i = 0;
+  ok = true;
+  auto skip_space = [&] {
+    while (i < body.size() && std::isspace(static_cast<unsigned char>(body[i]))) ++i;
+  };
+  while (true) {
+    skip_space();
+    if (i >= body.size() || body[i] == '/') break;
+    const std::size_t name_begin = i;
+    while (i < body.size() && body[i] != '=' && !std::isspace(static_cast<unsigned char>(body[i])))
+      ++i;
+    std::string name = body.substr(name_begin, i - name_begin);
+    skip_space();
+    if (i >= body.size() || body[i] != '=' || name.empty()) {
+      ok = false;
+      return out;
+    }
+    ++i;
+    skip_space();
+    if (i >= body.size() || (body[i] != '"' && body[i] != '\'')) {
+      ok = false;
+      return out;
+    }
+    const char quote = body[i++];
+    const std::size_t value_end = body.find(quote, i);
+    if (value_end == std::string::npos) {
+      ok = false;
+      return out;
+    }
+    out.emplace_back(std::move(name), xml_unescape(body.substr(i, value_end - i)));
+    i = value_end + 1;
+  }
+  return out;
+}
+
+std::vector<PvdWriter::Entry> parse_pvd(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    throw Error("time-series file not found", detail::file_context(path),
+                "check the path, or start a new series instead of resuming one");
+  }
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  if (!in) {
+    throw Error("cannot read the file", detail::file_context(path),
+                "check the file's read permission");
+  }
+  const std::string text = buffer.str();
+  const char* const fix =
+      "the .pvd is not a VTK collection written by valvesim or ParaView; restore it or start a "
+      "new series";
+
+  const std::size_t root = text.find("<VTKFile");
+  if (root == std::string::npos)
+    throw Error("no <VTKFile> element", detail::file_context(path), fix);
+  const std::size_t root_end = text.find('>', root);
+  bool ok = false;
+  const auto root_attrs = parse_attributes(
+      text.substr(root + 8, root_end == std::string::npos ? 0 : root_end - root - 8), ok);
+  bool is_collection = false;
+  for (const auto& [k, v] : root_attrs) is_collection |= (k == "type" && v == "Collection");
+  if (!ok || !is_collection) {
+    throw Error("<VTKFile> is not of type=\"Collection\"",
+                detail::file_context(path, {}, {}, line_of(text, root)), fix);
+  }
+  if (text.find("</VTKFile>") == std::string::npos) {
+    throw Error("file ends before </VTKFile> (truncated)", detail::file_context(path), fix);
+  }
+
+  std::vector<PvdWriter::Entry> entries;
+  for (std::size_t pos = text.find("<DataSet", root); pos != std::string::npos;
+       pos = text.find("<DataSet", pos + 1)) {
+    const int line = line_of(text, pos);
+    const std::size_t end = text.find('>', pos);
+    if (end == std::string::npos)
+      throw Error("unterminated <DataSet", detail::file_context(path, {}, {}, line), fix);
+    const auto attrs = parse_attributes(text.substr(pos + 8, end - pos - 8), ok);
+    if (!ok)
+      throw Error("malformed <DataSet> attributes", detail::file_context(path, {}, {}, line), fix);
+    PvdWriter::Entry e;
+    bool has_time = false;
+    bool has_file = false;
+    for (const auto& [k, v] : attrs) {
+      if (k == "timestep") {
+        char* parse_end = nullptr;
+        e.time = std::strtod(v.c_str(), &parse_end);
+        has_time = parse_end != v.c_str() && *parse_end == '\0' && std::isfinite(e.time);
+        if (!has_time) {
+          throw Error("timestep is not a finite number",
+                      detail::file_context(path, "timestep", v, line), fix);
+        }
+      } else if (k == "part") {
+        e.part = std::atoi(v.c_str());
+      } else if (k == "file") {
+        e.file = v;
+        has_file = !v.empty();
+      }
+    }
+    if (!has_time || !has_file) {
+      throw Error("<DataSet> needs both timestep and file attributes",
+                  detail::file_context(path, {}, {}, line), fix);
+    }
+    entries.push_back(std::move(e));
+  }
+  return entries;
+}
+
+}  // namespace
+
+PvdWriter::PvdWriter(std::filesystem::path pvd_path) : path_(std::move(pvd_path)) { rewrite(); }
+
+PvdWriter::PvdWriter(std::filesystem::path pvd_path, std::vector<Entry> entries)
+    : path_(std::move(pvd_path)), entries_(std::move(entries)) {
+  rewrite();
+}
+
+PvdWriter PvdWriter::resume(const std::filesystem::path& pvd_path, double restart_time) {
+  if (std::isnan(restart_time)) {
+    throw Error("restart time is NaN", detail::file_context(pvd_path),
+                "give the time the run restarts from");
+  }
+  std::vector<Entry> entries = parse_pvd(pvd_path);
+  std::erase_if(entries, [restart_time](const Entry& e) { return e.time > restart_time; });
+  return PvdWriter(pvd_path, std::move(entries));
+}
+
+void PvdWriter::add(double time, const std::filesystem::path& dataset) {
+  if (!std::isfinite(time)) {
+    throw Error("time step is not finite",
+                detail::file_context(path_, "timestep", fmt::format("{}", time)),
+                "pass the simulation time of the dataset");
+  }
+  if (!entries_.empty() && !(time > entries_.back().time)) {
+    throw Error(fmt::format("time {:.17g} is not after the last entry's time {:.17g}", time,
+                            entries_.back().time),
+                detail::file_context(path_, "timestep", fmt::format("{:.17g}", time)),
+                "add datasets in increasing time; when restarting, resume the series with the "
+                "restart time so later entries are dropped");
+  }
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(dataset, ec)) {
+    throw Error("dataset '" + dataset.string() + "' does not exist", detail::file_context(path_),
+                "write the dataset before adding it to the time series");
+  }
+  std::filesystem::path folder = absolute_normal(path_).parent_path();
+  std::filesystem::path relative = absolute_normal(dataset).lexically_relative(folder);
+  if (relative.empty()) relative = absolute_normal(dataset);
+  entries_.push_back(Entry{time, relative.generic_string(), 0});
+  try {
+    rewrite();
+  } catch (...) {
+    entries_.pop_back();  // keep the object consistent with the file on disk
+    throw;
+  }
+}
+
+void PvdWriter::rewrite() const {
+  std::string xml =
+      "<?xml version=\"1.0\"?>\n"
+      "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+      "  <Collection>\n";
+  for (const Entry& e : entries_) {
+    xml += fmt::format("    <DataSet timestep=\"{:.17g}\" part=\"{}\" file=\"{}\"/>\n", e.time,
+                       e.part, xml_escape(e.file));
+  }
+  xml += "  </Collection>\n</VTKFile>\n";
+  write_text_atomic(path_, xml);
+}
+
+}  // namespace valvesim::io
