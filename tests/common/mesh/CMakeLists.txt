@@ -1,1 +1,12 @@
-# filled in by the owner of tests/common/mesh
+# Unit tests of valvesim_mesh. gmsh and VTK are linked here too: the reader tests
+# build their input files through the gmsh API and VTK's XML writer.
+add_executable(test_mesh
+  test_checks.cpp
+  test_generators.cpp
+  test_readers.cpp
+  test_selection.cpp)
+valvesim_target_defaults(test_mesh)
+target_link_libraries(test_mesh PRIVATE valvesim_mesh valvesim::gmsh ${VTK_LIBRARIES}
+                      GTest::gtest_main)
+vtk_module_autoinit(TARGETS test_mesh MODULES ${VTK_LIBRARIES})
+gtest_discover_tests(test_mesh TEST_PREFIX "mesh." PROPERTIES LABELS unit)
