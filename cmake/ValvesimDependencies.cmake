@@ -40,6 +40,9 @@ valvesim_require(HDF5_FOUND "HDF5 (result files)" libhdf5-openmpi-dev)
 find_package(VTK 9.1 QUIET COMPONENTS CommonCore CommonDataModel IOXML IOLegacy)
 valvesim_require(VTK_FOUND "VTK 9 (ParaView files)" libvtk9-dev)
 
+pkg_check_modules(MUPARSER QUIET IMPORTED_TARGET muparser)
+valvesim_require(MUPARSER_FOUND "muparser (formulas in case files)" libmuparser-dev)
+
 # SuiteSparse: UMFPACK (sparse LU, through Eigen's UmfPackSupport) and CHOLMOD.
 find_path(UMFPACK_INCLUDE_DIR umfpack.h PATH_SUFFIXES suitesparse)
 find_library(UMFPACK_LIBRARY umfpack)

@@ -1,1 +1,10 @@
-# pipeline
+# pipeline/: the valvesim command. CLI11 is included in main.cpp only.
+add_library(valvesim_commands verify_command.cpp case_command.cpp)
+valvesim_target_defaults(valvesim_commands)
+target_link_libraries(valvesim_commands PUBLIC valvesim_core
+  PRIVATE valvesim_solid_verify valvesim_solid_case valvesim_config valvesim_io nlohmann_json::nlohmann_json)
+
+add_executable(valvesim main.cpp)
+valvesim_target_defaults(valvesim)
+target_compile_definitions(valvesim PRIVATE VALVESIM_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_link_libraries(valvesim PRIVATE valvesim_commands CLI11::CLI11)

@@ -31,14 +31,14 @@ struct NodalForce {
   Amplitude amplitude = linear_amplitude();
 };
 
-/// Pressure p(X) = value + gradient . X on faces, acting against the outward
-/// normal of the face. Follower: on the current face (with load stiffness);
-/// otherwise on the reference face (dead load).
+/// Pressure p(X) = value * distribution(X) on faces (X reference position),
+/// acting against the outward normal of the face. Follower: on the current face
+/// (with load stiffness); otherwise on the reference face (dead load).
 struct PressureLoad {
   std::string name;
   std::vector<mesh::FaceRef> faces;
-  double value = 0;                                     ///< [Pa]
-  Eigen::Vector3d gradient = Eigen::Vector3d::Zero();   ///< [Pa/m], in reference coordinates
+  double value = 0;  ///< [Pa]
+  std::function<double(const Eigen::Vector3d&)> distribution;  ///< empty: uniform
   bool follower = true;
   Amplitude amplitude = linear_amplitude();
 };

@@ -95,7 +95,7 @@ bool run_static(SolidSystem& system, SolidState& state, const StaticSettings& se
     const Eigen::VectorXd full = forces.external - forces.internal;
     r.free = system.free_part(full);
     r.norm = r.free.norm();
-    r.scale = std::max({forces.internal.norm(), forces.external.norm(), 1e-300});
+    r.scale = std::max({forces.internal_scale, forces.external.norm(), 1e-300});
   };
   while (lambda < 1.0 - 1e-14) {
     double target = std::min(lambda + increment, 1.0);
@@ -195,8 +195,9 @@ bool run_dynamic(SolidSystem& system, SolidState& state, const DynamicSettings& 
   int step = 0;
   const double t_end = settings.end_time;
   double dt = settings.dt;
-  while (state.time < t_end - 1e-12 * settings.dt) {
-    double h = std::min(dt, t_end - state.time);
+  // Steps end on t_end exactly; a remainder below 1e-6 dt is absorbed by the last step.
+  while (state.time < t_end - 1e-6 * settings.dt) {
+    double h = t_end - state.time < dt * (1 + 1e-6) ? t_end - state.time : dt;
     const SolidState saved = state;
     StepInfo info;
     bool ok = false;
@@ -222,7 +223,7 @@ bool run_dynamic(SolidSystem& system, SolidState& state, const DynamicSettings& 
                                      af * (fext_n - fint_n) - system.mass_times(am_acc);
         r.free = system.free_part(full);
         r.norm = r.free.norm();
-        r.scale = std::max({forces.internal.norm(), forces.external.norm(),
+        r.scale = std::max({forces.internal_scale, forces.external.norm(),
                             system.mass_times(st.a).norm(), 1e-300});
       };
       state = saved;
@@ -262,7 +263,8 @@ bool run_dynamic(SolidSystem& system, SolidState& state, const DynamicSettings& 
     info.external_work = work;
     log::debug("  step {:5d}  t {:.6g}  iterations {:2d}", step, state.time, info.iterations);
     if (on_step && !on_step(state, info)) return true;
-    if (cutbacks > 0) dt = std::max(h, dt * 0.5);
+    // After a cut-back, grow back towards the requested step.
+    dt = cutbacks > 0 ? h : std::min(settings.dt, 2 * dt);
   }
   return true;
 }

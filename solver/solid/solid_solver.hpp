@@ -20,8 +20,9 @@ namespace valvesim::solid {
 
 struct NewtonSettings {
   int max_iterations = 25;
-  double residual_tolerance = 1e-8;  ///< ||R|| <= tol * force scale (max of |f_int|, |f_ext|)
-  double energy_tolerance = 1e-20;   ///< |du.R| <= tol * |du_0.R_0| (first iteration)
+  /// ||R|| <= tol * force scale (element internal forces before cancellation, |f_ext|)
+  double residual_tolerance = 1e-10;
+  double energy_tolerance = 1e-16;   ///< or |du.R| <= tol * |du_0.R_0| (first iteration)
   bool line_search = true;
 };
 

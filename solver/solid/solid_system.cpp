@@ -201,7 +201,8 @@ void SolidSystem::add_face_loads(const SolidState& state, double t, bool with_ta
         for (double r : gp) {
           const FacePoint p = face_point(s, r);
           const Eigen::Vector3d a = xc * p.ns, b = xc * p.nt;
-          const double pressure = amp * (load.value + load.gradient.dot(x0 * p.n));
+          const double pressure =
+              amp * load.value * (load.distribution ? load.distribution(x0 * p.n) : 1.0);
           const Eigen::Vector3d area_normal = a.cross(b);
           for (int i = 0; i < 4; ++i) {
             fext.segment<3>(3 * mesh.hexes[f.cell][local[i]]) -= p.n(i) * pressure * area_normal;
@@ -272,6 +273,7 @@ void SolidSystem::assemble(const SolidState& state, double t, bool with_tangent,
   out.internal = Eigen::VectorXd::Zero(ndof);
   out.external = Eigen::VectorXd::Zero(ndof);
   out.strain_energy = 0;
+  double scale2 = 0;
   if (with_tangent) std::fill(k_.valuePtr(), k_.valuePtr() + k_.nonZeros(), 0.0);
   double* values = k_.valuePtr();
   ElementResult res;
@@ -282,6 +284,7 @@ void SolidSystem::assemble(const SolidState& state, double t, bool with_tangent,
     const auto& hex = mesh.hexes[e];
     for (int a = 0; a < 8; ++a) out.internal.segment<3>(3 * hex[a]) += res.internal_force.segment<3>(3 * a);
     out.strain_energy += res.energy;
+    scale2 += res.internal_force.squaredNorm();
     eas_alpha0_[e] = state.alpha[e];
     eas_kaa_inv_h_[e] = res.kaa_inv_h;
     eas_kaa_inv_kau_[e] = res.kaa_inv_kau;
@@ -314,6 +317,7 @@ void SolidSystem::assemble(const SolidState& state, double t, bool with_tangent,
     for (auto n : nf.nodes) out.external.segment<3>(3 * n) += amp * nf.force;
   }
   add_face_loads(state, t, with_tangent, stiffness_scale, out.external);
+  out.internal_scale = std::sqrt(scale2);
   if (!out.internal.allFinite()) throw NonPhysicalState("non-finite internal forces");
 }
 

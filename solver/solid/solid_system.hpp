@@ -17,6 +17,9 @@ struct AssembledForces {
   Eigen::VectorXd internal;  ///< f_int (all dofs), EAS-condensed
   Eigen::VectorXd external;  ///< f_ext (all dofs)
   double strain_energy = 0;
+  /// sqrt(sum over elements |f_int,e|^2): the size of the internal forces before
+  /// they cancel in assembly, the scale round-off in the residual is relative to.
+  double internal_scale = 0;
 };
 
 class SolidSystem {

@@ -1,0 +1,106 @@
+// valvesim — the command line. Each subcommand is a real stage; later stages add
+// their own (preprocess, solve, report, run, cohort, synth).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+
+#include "common/core/error.hpp"
+#include "common/core/log.hpp"
+#include "valvesim/version.hpp"
+#include "pipeline/case_command.hpp"
+#include "pipeline/verify_command.hpp"
+
+#ifndef VALVESIM_DATA_DIR
+#define VALVESIM_DATA_DIR "data"
+#endif
+
+namespace {
+
+std::string default_data_dir() {
+  if (const char* env = std::getenv("VALVESIM_DATA_DIR")) return env;
+  return VALVESIM_DATA_DIR;
+}
+
+std::map<std::string, std::string> parse_sets(const std::vector<std::string>& sets) {
+  std::map<std::string, std::string> out;
+  for (const auto& s : sets) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw valvesim::Error("expects name=value", {.field = "--set", .value = s}, "write e.g. --set nx=32");
+    }
+    out[s.substr(0, eq)] = s.substr(eq + 1);
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"valvesim — patient-specific heart-valve fluid-structure interaction"};
+  app.set_version_flag("--version", std::string("valvesim ") + valvesim::kVersion);
+  app.require_subcommand(1);
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")->capture_default_str();
+
+  auto* verify = app.add_subcommand("verify", "run a verification suite and compare with published references");
+  std::string suite, json_file, only, data_dir = default_data_dir(), verify_out;
+  bool full = false;
+  std::string suites_help;
+  for (const auto& s : valvesim::verification_suites()) {
+    suites_help += "\n  " + s.name + ":";
+    for (const auto& c : s.cases) suites_help += " " + c;
+  }
+  verify->add_option("SUITE", suite, "suite name; suites and their cases:" + suites_help)->required();
+  verify->add_flag("--full", full, "run the full benchmark sizes (slow) instead of the CI sizes");
+  verify->add_option("--json", json_file, "also write the results as JSON to this file");
+  verify->add_option("--case", only, "run only this case of the suite");
+  verify->add_option("--data", data_dir, "folder holding verify/<suite>/*.yaml")->capture_default_str();
+  verify->add_option("--output", verify_out, "write each case's result files under this folder");
+
+  auto* kase = app.add_subcommand("case", "run a solver case from a YAML case file");
+  std::string case_file, case_out;
+  std::vector<std::string> sets;
+  bool print_defaults = false;
+  kase->add_option("FILE", case_file, "case file (.yaml)");
+  kase->add_flag("--print-defaults", print_defaults, "print every case-file key with its default, unit and help");
+  kase->add_option("--set", sets, "override a ${name:default} parameter of the case file (name=value)");
+  kase->add_option("--output", case_out, "output folder (overrides output.folder)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    valvesim::log::init_from_environment();
+    valvesim::log::set_level(log_level);
+    if (verify->parsed()) {
+      valvesim::VerifyOptions options;
+      options.full = full;
+      options.only = only;
+      options.data_dir = (std::filesystem::path(data_dir) / "verify").string();
+      options.output_dir = verify_out;
+      return valvesim::run_verify(suite, options, json_file);
+    }
+    if (kase->parsed()) {
+      if (print_defaults) {
+        std::cout << valvesim::case_file_defaults();
+        return 0;
+      }
+      if (case_file.empty()) {
+        throw valvesim::Error("no case file given", {.field = "FILE"},
+                              "run `valvesim case FILE.yaml`, or `valvesim case --print-defaults` for the format");
+      }
+      return valvesim::run_case(case_file, parse_sets(sets), case_out);
+    }
+  } catch (const valvesim::Error& e) {
+    std::fprintf(stderr, "valvesim: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "valvesim: internal error: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}

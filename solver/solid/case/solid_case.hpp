@@ -1,0 +1,91 @@
+#pragma once
+// SolidCase — a solid-mechanics case from the `solid:` section of a case file:
+// builds the mesh, sets, materials, element sections, constraints and loads,
+// runs the analysis (static, dynamic or modal) and writes ParaView and probe
+// files. This is the I/O layer of solver/solid; the physics below it owns none.
+// The format is documented in docs/solid-case-format.md.
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/config/node.hpp"
+#include "common/config/schema.hpp"
+#include "solver/solid/solid_model.hpp"
+#include "solver/solid/solid_solver.hpp"
+
+namespace valvesim::solid {
+
+/// Schema of the `solid:` section.
+config::Schema solid_case_schema();
+/// Schema of a whole solid case file: `title` and `solid`.
+config::Schema solid_case_file_schema();
+
+struct ProbeHistory {
+  std::string name;
+  std::string quantity;  ///< displacement | reaction | position
+  std::vector<double> time;
+  std::vector<Eigen::Vector3d> value;  ///< mean over the set (displacement, position) or sum (reaction)
+};
+
+struct StepRecord {
+  int step = 0;
+  double time = 0;
+  int iterations = 0;
+  int cutbacks = 0;
+  double relative_residual = 0;
+  double strain_energy = 0;
+  double kinetic_energy = 0;
+  double external_work = 0;
+};
+
+struct SolidRunOptions {
+  std::filesystem::path output_folder;  ///< overrides output.folder when not empty
+  bool write_files = true;              ///< false: run in memory only (verification)
+};
+
+class SolidCase {
+ public:
+  /// Builds the model; throws valvesim::Error for any inconsistency in the input
+  /// (unknown set, material or file), naming the file, line and field.
+  SolidCase(const config::Node& solid, const std::filesystem::path& case_file,
+            SolidRunOptions options = {});
+  ~SolidCase();
+
+  /// Runs the analysis. Throws Error when it cannot converge (after cut-backs),
+  /// with the load factor/time reached and what to try.
+  void run();
+
+  const SolidModel& model() const { return *model_; }
+  const SolidState& state() const { return state_; }
+  const std::vector<ProbeHistory>& probes() const { return probes_; }
+  const std::vector<StepRecord>& steps() const { return steps_; }
+  const std::vector<double>& frequencies() const { return frequencies_; }
+  const std::filesystem::path& output_folder() const { return output_folder_; }
+  const std::string& analysis_type() const { return analysis_type_; }
+  /// Node ids of a named node set (mesh sets and sets defined in the case).
+  const std::vector<std::int32_t>& node_set(const std::string& name) const;
+
+ private:
+  struct Output;
+  void record(const SolidState& state, const StepInfo& info, bool force_vtu);
+  Eigen::VectorXd reactions(const SolidState& state, double t) const;
+
+  config::Node node_;
+  std::filesystem::path case_file_;
+  SolidRunOptions options_;
+  std::unique_ptr<SolidModel> model_;
+  std::unique_ptr<SolidSystem> system_;
+  SolidState state_;
+  std::string analysis_type_;
+  std::vector<ProbeHistory> probes_;
+  std::vector<StepRecord> steps_;
+  std::vector<double> frequencies_;
+  std::filesystem::path output_folder_;
+  std::unique_ptr<Output> output_;
+  std::vector<std::string> probe_sets_;
+  int vtu_interval_ = 1;
+  std::vector<double> report_at_;
+};
+
+}  // namespace valvesim::solid

@@ -1,0 +1,145 @@
+// The solid case layer: case files build the intended model, bad input is
+// reported with file, line and fix, and the outputs ParaView reads are written.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "common/config/parse.hpp"
+#include "common/core/case_parameters.hpp"
+#include "common/core/error.hpp"
+#include "solver/solid/case/solid_case.hpp"
+
+namespace valvesim::solid {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* kCantilever = R"(title: small cantilever
+solid:
+  mesh: {type: plate, length_x: 1, length_y: 0.1, thickness: 0.01, nx: 8, ny: 1}
+  materials:
+    - {name: steel, type: svk, youngs_modulus: 1.0e7, poisson_ratio: 0.3, density: 1000}
+  sections:
+    - {material: steel}
+  kinematics: linear
+  constraints:
+    - {nodes: xmin, type: fixed}
+  loads:
+    - {type: traction, faces: xmax, value: [0, 0, 1.0]}
+  analysis: {type: static, increments: 1}
+  output:
+    probes:
+      - {name: tip, nodes: xmax}
+)";
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("valvesim_solid_case_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::unique_ptr<SolidCase> make_case(const std::string& text, const fs::path& dir, bool write = true) {
+  const fs::path file = dir / "case.yaml";
+  std::ofstream(file) << text;
+  const config::Node root = config::parse_string(text, solid_case_file_schema(), file.string());
+  SolidRunOptions o;
+  o.write_files = write;
+  return std::make_unique<SolidCase>(root.section("solid"), file, o);
+}
+
+std::string error_of(const std::string& text) {
+  const fs::path dir = temp_dir("errors");
+  try {
+    auto c = make_case(text, dir, false);
+    c->run();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto pos = s.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  return s.replace(pos, from.size(), to);
+}
+
+TEST(SolidCase, LinearCantileverMatchesBeamTheoryAndWritesParaViewFiles) {
+  const fs::path dir = temp_dir("cantilever");
+  auto c = make_case(kCantilever, dir);
+  c->run();
+  // P = t b h = 1e-3 N; delta = P L^3 / (3 E I), I = b h^3 / 12 (Euler-Bernoulli).
+  const double p = 1.0 * 0.1 * 0.01, i = 0.1 * 1e-6 / 12;
+  const double exact = p / (3 * 1.0e7 * i);
+  ASSERT_EQ(c->probes().size(), 1u);
+  EXPECT_NEAR(c->probes()[0].value.back()(2), exact, 0.02 * exact);
+  const fs::path out = dir / "case.results";
+  for (const char* f : {"solid.pvd", "solid_000000.vtu", "probes.csv", "probes.h5", "convergence.csv", "resolved.yaml"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  EXPECT_FALSE(fs::exists(out / "probes.csv.partial"));
+}
+
+TEST(SolidCase, UnknownNodeSetNamesTheLineAndTheSetsThatExist) {
+  const std::string msg = error_of(replace(kCantilever, "{nodes: xmin, type: fixed}", "{nodes: xmn, type: fixed}"));
+  EXPECT_NE(msg.find("case.yaml:10"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'xmn' does not exist"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("xmin"), std::string::npos) << msg;
+}
+
+TEST(SolidCase, UndefinedMaterialIsReported) {
+  const std::string msg = error_of(replace(kCantilever, "- {material: steel}", "- {material: titanium}"));
+  EXPECT_NE(msg.find("'titanium' is not defined"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("steel"), std::string::npos) << msg;
+}
+
+TEST(SolidCase, MisspeltKeySuggestsTheNearestOne) {
+  const std::string msg = error_of(replace(kCantilever, "kinematics: linear", "kinematic: linear"));
+  EXPECT_NE(msg.find("kinematics"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("case.yaml:8"), std::string::npos) << msg;
+}
+
+TEST(SolidCase, UnconstrainedModelFailsWithAFix) {
+  const std::string msg = error_of(replace(kCantilever, "    - {nodes: xmin, type: fixed}\n", "    []\n"));
+  EXPECT_NE(msg.find("could not converge"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("rigid-body"), std::string::npos) << msg;
+}
+
+TEST(SolidCase, DynamicAnalysisNeedsDensity) {
+  std::string text = replace(kCantilever, ", density: 1000", "");
+  text = replace(text, "analysis: {type: static, increments: 1}", "analysis: {type: dynamic, time_step: 0.01, end_time: 0.02}");
+  const std::string msg = error_of(text);
+  EXPECT_NE(msg.find("positive density"), std::string::npos) << msg;
+}
+
+TEST(SolidCase, AnisotropicMaterialWithoutFrameIsRejected) {
+  const std::string text = replace(kCantilever, "{name: steel, type: svk, youngs_modulus: 1.0e7, poisson_ratio: 0.3, density: 1000}",
+                                   "{name: steel, type: fung, c: 1000, E11E11: 10}");
+  const std::string msg = error_of(text);
+  EXPECT_NE(msg.find("needs a material frame"), std::string::npos) << msg;
+}
+
+TEST(SolidCase, BadFormulaIsReported) {
+  const std::string text = replace(kCantilever, "{nodes: xmin, type: fixed}",
+                                   "{nodes: xmin, type: displacement, value: [\"0\", \"0\", \"1e-3*(x+\"]}");
+  const std::string msg = error_of(text);
+  EXPECT_NE(msg.find("cannot read the formula"), std::string::npos) << msg;
+}
+
+TEST(CaseParameters, DefaultsOverridesAndUnknownNames) {
+  EXPECT_EQ(substitute_parameters("nx: ${nx:16}\nny: ${ny:1}\n", {}, "f.yaml"), "nx: 16\nny: 1\n");
+  EXPECT_EQ(substitute_parameters("nx: ${nx:16}\n", {{"nx", "32"}}, "f.yaml"), "nx: 32\n");
+  try {
+    substitute_parameters("nx: ${nx:16}\n", {{"nz", "2"}}, "f.yaml");
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no parameter 'nz'"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("nx"), std::string::npos);
+  }
+  EXPECT_THROW(substitute_parameters("a\nnx: ${nx}\n", {}, "f.yaml"), Error);
+}
+
+}  // namespace
+}  // namespace valvesim::solid
