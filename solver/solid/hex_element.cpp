@@ -277,7 +277,8 @@ void compute_element(const ElementSetup& setup, const Matrix38& X, const Matrix3
     Eigen::Matrix<double, 6, 24> cb;
     if (need_c) cb.noalias() = resp.tangent * p.b;
     if (with_tangent) {
-      kuu.noalias() += p.b.transpose() * (cb * dv);
+      // Hyperelastic tangents are symmetric: form the lower triangle, mirror below.
+      kuu.triangularView<Eigen::Lower>() += p.b.transpose() * (cb * dv);
       if (kernel.nonlinear) {
         const Vector6d sn = p.t.transpose() * resp.stress;
         const Eigen::Matrix<double, 8, 8> hs = kernel.geometric(p, sn) * dv;
@@ -295,6 +296,7 @@ void compute_element(const ElementSetup& setup, const Matrix38& X, const Matrix3
       kaa.topLeftCorner(na, na).noalias() += g.transpose() * (resp.tangent * g) * dv;
     }
   }
+  if (with_tangent) kuu.triangularView<Eigen::StrictlyUpper>() = kuu.transpose();
   out.kaa_inv_h.setZero();
   out.kaa_inv_kau.setZero();
   out.internal_force = fu;

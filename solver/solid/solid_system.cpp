@@ -1,16 +1,20 @@
 #include "solver/solid/solid_system.hpp"
 
 #include <Eigen/Dense>
+#include <Eigen/CholmodSupport>
 #include <Eigen/UmfPackSupport>
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
+#include "common/core/log.hpp"
 #include "solver/solid/non_physical_state.hpp"
 
 namespace valvesim::solid {
 
 struct SolidSystem::Solver {
   Eigen::UmfPackLU<Eigen::SparseMatrix<double>> lu;
+  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> chol;
 };
 
 Matrix38 element_coordinates(const mesh::VolumeMesh& mesh, std::size_t cell) {
@@ -27,6 +31,11 @@ Matrix38 element_displacements(const mesh::VolumeMesh& mesh, std::size_t cell,
 }
 
 SolidSystem::SolidSystem(const SolidModel& model) : model_(model), solver_(std::make_unique<Solver>()) {
+  solver_->chol.cholmod().print = 0;  // a non-SPD tangent is handled by falling back to LU
+  // Tangent patterns are structurally symmetric: UMFPACK's symmetric strategy with
+  // METIS ordering factorises them ~2x faster than its defaults (bench/README.md).
+  solver_->lu.umfpackControl()(UMFPACK_STRATEGY) = UMFPACK_STRATEGY_SYMMETRIC;
+  solver_->lu.umfpackControl()(UMFPACK_ORDERING) = UMFPACK_ORDERING_METIS;
   const int ndof = model_.num_dofs();
   std::vector<char> fixed(ndof, 0);
   for (const auto& c : model_.constraints) {
@@ -46,6 +55,9 @@ SolidSystem::SolidSystem(const SolidModel& model) : model_(model), solver_(std::
   eas_kaa_inv_h_.assign(ne, EasVector::Zero());
   eas_kaa_inv_kau_.assign(ne, Eigen::Matrix<double, kMaxEasModes, 24>::Zero());
   eas_alpha0_.assign(ne, EasVector::Zero());
+  // Follower loads give an unsymmetric load stiffness.
+  for (const auto& p : model_.pressures) symmetric_ = symmetric_ && !p.follower;
+  symmetric_ = symmetric_ && model_.traction_field.faces.empty();
   build_pattern();
 }
 
@@ -331,9 +343,28 @@ void SolidSystem::add_mass_to_tangent(double scale) {
 Eigen::VectorXd SolidSystem::mass_times(const Eigen::VectorXd& x) const { return mass_full_ * x; }
 
 void SolidSystem::factorize() {
-  if (!analysed_) {
+  const bool traction_field = !model_.traction_field.faces.empty();
+  bool try_chol = solver_kind_ == LinearSolverKind::kCholmod ||
+                  (solver_kind_ == LinearSolverKind::kAuto && symmetric_ && !traction_field);
+  if (try_chol) {
+    if (!analysed_chol_) {
+      solver_->chol.analyzePattern(k_);
+      analysed_chol_ = true;
+    }
+    solver_->chol.factorize(k_);
+    if (solver_->chol.info() == Eigen::Success) {
+      using_chol_ = true;
+      return;
+    }
+    if (solver_kind_ == LinearSolverKind::kCholmod) {
+      throw NonPhysicalState("the tangent stiffness matrix is not positive definite");
+    }
+    log::debug("    tangent not positive definite: factorising with UMFPACK LU");
+  }
+  using_chol_ = false;
+  if (!analysed_lu_) {
     solver_->lu.analyzePattern(k_);
-    analysed_ = true;
+    analysed_lu_ = true;
   }
   solver_->lu.factorize(k_);
   if (solver_->lu.info() != Eigen::Success) {
@@ -342,7 +373,8 @@ void SolidSystem::factorize() {
 }
 
 Eigen::VectorXd SolidSystem::solve(const Eigen::VectorXd& b_free) {
-  Eigen::VectorXd x = solver_->lu.solve(b_free);
+  Eigen::VectorXd x = using_chol_ ? Eigen::VectorXd(solver_->chol.solve(b_free))
+                                   : Eigen::VectorXd(solver_->lu.solve(b_free));
   if (!x.allFinite()) throw NonPhysicalState("linear solve produced non-finite values");
   return x;
 }

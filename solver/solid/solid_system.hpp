@@ -13,6 +13,13 @@
 
 namespace valvesim::solid {
 
+/// Sparse direct solver for the Newton systems (SuiteSparse through Eigen).
+/// kAuto: CHOLMOD supernodal Cholesky while the tangent is symmetric (no follower
+/// loads), falling back to UMFPACK LU for a factorisation that is not positive
+/// definite (buckling, snap-through); UMFPACK LU whenever follower loads make the
+/// tangent unsymmetric.
+enum class LinearSolverKind { kAuto, kCholmod, kUmfpack };
+
 struct AssembledForces {
   Eigen::VectorXd internal;  ///< f_int (all dofs), EAS-condensed
   Eigen::VectorXd external;  ///< f_ext (all dofs)
@@ -51,7 +58,8 @@ class SolidSystem {
   Eigen::VectorXd mass_times(const Eigen::VectorXd& x) const;
   const Eigen::SparseMatrix<double>& mass() const { return mass_full_; }
 
-  /// Factorises the assembled tangent (throws Error-free NonPhysicalState when singular).
+  void set_linear_solver(LinearSolverKind kind) { solver_kind_ = kind; }
+  /// Factorises the assembled tangent (throws NonPhysicalState when singular).
   void factorize();
   /// Solves K x = b on the free dofs.
   Eigen::VectorXd solve(const Eigen::VectorXd& b_free);
@@ -85,7 +93,11 @@ class SolidSystem {
   std::vector<Matrix38> coordinates_;
   struct Solver;
   std::unique_ptr<Solver> solver_;
-  bool analysed_ = false;
+  bool analysed_lu_ = false;
+  bool analysed_chol_ = false;
+  bool using_chol_ = false;
+  bool symmetric_ = true;
+  LinearSolverKind solver_kind_ = LinearSolverKind::kAuto;
 };
 
 }  // namespace valvesim::solid
