@@ -78,10 +78,122 @@ bool newton_solve(SolidSystem& system, SolidState& state, const NewtonSettings& 
 
 }  // namespace
 
+namespace {
+
+// One displacement-controlled increment: Newton on (u, lambda) with the
+// constraint mean(u_c) = target (Batoz & Dhatt 1979): per iteration solve
+// K a = f_ref and K b = R, then dlambda = (target - mean(u + b)) / mean(a).
+bool control_increment(SolidSystem& system, SolidState& state, const DisplacementControl& ctl,
+                       double target, const NewtonSettings& s, StepInfo& info, AssembledForces& forces) {
+  const double inv_n = 1.0 / static_cast<double>(ctl.dofs.size());
+  auto mean = [&](const Eigen::VectorXd& v) {
+    double m = 0;
+    for (int d : ctl.dofs) m += v(d);
+    return m * inv_n;
+  };
+  double energy0 = 0;
+  for (int it = 1; it <= s.max_iterations; ++it) {
+    system.apply_constraints(state, state.time);
+    AssembledForces reference;
+    system.assemble(state, 1.0, false, reference);  // f_ref: the loads at load factor 1
+    system.assemble(state, state.time, true, forces);
+    const Eigen::VectorXd r = system.free_part(forces.external - forces.internal);
+    const double scale = std::max({forces.internal_scale, forces.external.norm(), 1e-300});
+    system.factorize();
+    const Eigen::VectorXd a = system.solve(system.free_part(reference.external));
+    const Eigen::VectorXd b = system.solve(r);
+    Eigen::VectorXd a_full = Eigen::VectorXd::Zero(system.num_dofs()), b_full = a_full;
+    system.add_free(a_full, a);
+    system.add_free(b_full, b);
+    const double ma = mean(a_full);
+    if (std::abs(ma) < 1e-300) throw NonPhysicalState("the controlled displacement does not respond to the load");
+    const double dlambda = (target - mean(state.u) - mean(b_full)) / ma;
+    const Eigen::VectorXd du = b_full + dlambda * a_full;
+    const double g = std::abs(du.dot(forces.external - forces.internal));
+    if (it == 1) energy0 = g;
+    IterationInfo ii;
+    ii.iteration = it;
+    ii.residual_norm = r.norm();
+    ii.relative_residual = ii.residual_norm / scale;
+    ii.energy_norm = g;
+    info.history.push_back(ii);
+    info.iterations = it;
+    log::debug("    iteration {:2d}: |R| = {:.3e} (relative {:.3e}), lambda {:.6g}", it, ii.residual_norm,
+               ii.relative_residual, state.time);
+    const bool constraint_ok = std::abs(mean(state.u) - target) <= 1e-10 * std::max(1.0, std::abs(target));
+    if (it > 1 && constraint_ok && (ii.relative_residual <= s.residual_tolerance || g <= s.energy_tolerance * energy0)) {
+      return true;
+    }
+    state.u += du;
+    state.time += dlambda;
+    system.update_eas(state, du);
+    if (!state.u.allFinite() || !std::isfinite(state.time)) return false;
+  }
+  return false;
+}
+
+bool run_displacement_control(SolidSystem& system, SolidState& state, const StaticSettings& settings,
+                              const NewtonSettings& newton, const StepCallback& on_step,
+                              ConvergenceFailure* failure) {
+  const auto& ctl = *settings.control;
+  if (ctl.dofs.empty()) throw std::invalid_argument("displacement control needs dofs");
+  double start = 0;
+  for (int d : ctl.dofs) start += state.u(d);
+  start /= static_cast<double>(ctl.dofs.size());
+  double fraction = 0, increment = 1.0 / settings.increments;
+  int step = 0;
+  AssembledForces forces;
+  while (fraction < 1.0 - 1e-12) {
+    double next = std::min(1.0, fraction + increment);
+    const SolidState saved = state;
+    StepInfo info;
+    bool ok = false;
+    int cutbacks = 0;
+    std::string reason = "Newton did not converge";
+    for (;;) {
+      info = StepInfo{};
+      info.step = step + 1;
+      info.increment = next - fraction;
+      try {
+        ok = control_increment(system, state, ctl, start + next * (ctl.target - start), newton, info, forces);
+      } catch (const NonPhysicalState& e) {
+        ok = false;
+        reason = e.what();
+      }
+      if (ok) break;
+      state = saved;
+      if (++cutbacks > settings.max_cutbacks) break;
+      next = fraction + 0.5 * (next - fraction);
+      log::info("  displacement fraction {:.6g}: {}; cutting the increment to {:.3g}", fraction, reason,
+                next - fraction);
+    }
+    if (!ok) {
+      if (failure) *failure = {next, reason + " (displacement control)"};
+      return false;
+    }
+    ++step;
+    fraction = next;
+    info.cutbacks = cutbacks;
+    info.converged = true;
+    info.time = state.time;
+    info.control_fraction = fraction;
+    info.strain_energy = forces.strain_energy;
+    info.external_work = forces.external.dot(state.u);
+    log::info("  step {:4d}  controlled displacement {:.4g} of target  load factor {:.6g}  iterations {:2d}", step,
+              fraction, state.time, info.iterations);
+    if (cutbacks == 0) increment = std::min(1.0 / settings.increments, 1.5 * increment);
+    if (on_step && !on_step(state, info)) return true;
+  }
+  return true;
+}
+
+}  // namespace
+
 bool run_static(SolidSystem& system, SolidState& state, const StaticSettings& settings,
                 const NewtonSettings& newton, const StepCallback& on_step,
                 ConvergenceFailure* failure) {
   if (settings.increments < 1) throw std::invalid_argument("increments must be >= 1");
+  if (settings.control) return run_displacement_control(system, state, settings, newton, on_step, failure);
   std::vector<double> marks = settings.report_at;
   marks.push_back(1.0);
   std::sort(marks.begin(), marks.end());

@@ -11,6 +11,7 @@
 //     = (1-alpha_f) f_ext(t_{n+1}) + alpha_f f_ext(t_n).
 // Newmark is the case alpha_m = alpha_f = 0; (1/4, 1/2) is the trapezoidal rule.
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,7 @@ struct IterationInfo {
 struct StepInfo {
   int step = 0;
   double time = 0;  ///< load factor (static) or time (dynamic)
+  double control_fraction = 0;  ///< displacement control: fraction of the target reached
   double increment = 0;
   int iterations = 0;
   int cutbacks = 0;
@@ -47,10 +49,20 @@ struct StepInfo {
   double external_work = 0;  ///< accumulated (dynamic) or current f_ext . u (static)
 };
 
+/// Displacement control (Batoz & Dhatt 1979): the load factor becomes an
+/// unknown and the mean of the listed dofs is driven to `target` in equal
+/// increments; loads must scale with the load factor (their default amplitude).
+/// Follows limit points where load control fails.
+struct DisplacementControl {
+  std::vector<int> dofs;  ///< global dof ids whose mean is controlled
+  double target = 0;      ///< final value of that mean [m]
+};
+
 struct StaticSettings {
   int increments = 10;               ///< initial uniform increments of the load factor
   int max_cutbacks = 10;             ///< halvings of an increment before giving up
   std::vector<double> report_at;     ///< load factors that must be hit exactly
+  std::optional<DisplacementControl> control;  ///< displacement instead of load control
 };
 
 enum class DynamicScheme { kNewmark, kGeneralizedAlpha };

@@ -9,6 +9,7 @@
 #include "common/core/case_parameters.hpp"
 #include "common/core/error.hpp"
 #include "solver/solid/case/solid_case.hpp"
+#include "solver/solid/solid_system.hpp"
 
 namespace valvesim::solid {
 namespace {
@@ -126,6 +127,66 @@ TEST(SolidCase, BadFormulaIsReported) {
                                    "{nodes: xmin, type: displacement, value: [\"0\", \"0\", \"1e-3*(x+\"]}");
   const std::string msg = error_of(text);
   EXPECT_NE(msg.find("cannot read the formula"), std::string::npos) << msg;
+}
+
+TEST(SolidCase, DisplacementControlFollowsTheLoadControlPath) {
+  // Sze cantilever (benchmarks.md 1.3): tip w = 6.698 is reached at P/Pmax = 1 under load
+  // control; driving w to 6.698 must give a load factor of 1 and -u = 3.286 (2 %).
+  const std::string text = R"(solid:
+  mesh: {type: plate, length_x: 10, length_y: 1, thickness: 0.1, nx: 16, ny: 1}
+  materials:
+    - {name: strip, type: svk, youngs_modulus: 1.2e6, poisson_ratio: 0.0}
+  sections:
+    - {material: strip}
+  constraints:
+    - {nodes: xmin, type: fixed}
+  loads:
+    - {type: traction, faces: xmax, value: [0, 0, 40.0]}
+  analysis:
+    type: static
+    increments: 20
+    control: {nodes: xmax, component: z, displacement: 6.698}
+  output:
+    probes:
+      - {name: tip, nodes: xmax}
+)";
+  const fs::path dir = temp_dir("control");
+  auto c = make_case(text, dir, false);
+  c->run();
+  EXPECT_NEAR(c->state().time, 1.0, 0.02);
+  EXPECT_NEAR(-c->probes()[0].value.back()(0), 3.286, 0.02 * 3.286);
+  EXPECT_NEAR(c->probes()[0].value.back()(2), 6.698, 1e-9);
+}
+
+TEST(SolidCase, FaceTractionFieldConservesTotalForce) {
+  // A traction field per face (the form the fluid supplies) must put exactly the
+  // integrated force on the nodes: sum of nodal forces = sum of t_f * area_f.
+  const fs::path dir = temp_dir("field");
+  auto c = make_case(kCantilever, dir, false);
+  SolidModel model;
+  model.mesh = c->model().mesh;
+  model.materials.push_back(make_svk({1e7, 0.3, 1000}));
+  for (std::size_t e = 0; e < model.mesh.num_cells(); ++e) {
+    ElementSetup s;
+    s.material = model.materials.back().get();
+    model.elements.push_back(s);
+  }
+  const auto& top = model.mesh.face_sets.at("top");
+  Eigen::Vector3d expected = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < top.size(); ++k) {
+    const Eigen::Vector3d t(0.1 * static_cast<double>(k), -2.0, 3.0 + static_cast<double>(k % 3));
+    model.traction_field.faces.push_back(top[k]);
+    model.traction_field.traction.push_back(t);
+    expected += t * (1.0 / 8) * 0.1;  // each top face is (1/8) x 0.1
+  }
+  SolidSystem system(model);
+  SolidState state;
+  state.resize(model);
+  AssembledForces f;
+  system.assemble(state, 0.0, true, f);
+  Eigen::Vector3d total = Eigen::Vector3d::Zero();
+  for (std::size_t n = 0; n < model.mesh.num_nodes(); ++n) total += f.external.segment<3>(3 * n);
+  EXPECT_LE((total - expected).norm(), 1e-12 * expected.norm());
 }
 
 TEST(CaseParameters, DefaultsOverridesAndUnknownNames) {

@@ -736,6 +736,26 @@ void SolidCase::run() {
     s.increments = static_cast<int>(analysis.integer("increments"));
     s.max_cutbacks = static_cast<int>(analysis.integer("max_cutbacks"));
     s.report_at = report_at_;
+    if (analysis.has("control")) {
+      const auto ctl = analysis.section("control");
+      DisplacementControl dc;
+      const int comp = ctl.string("component")[0] - 'x';
+      for (auto n : find_node_set(model_->mesh, ctl, "nodes")) {
+        if (system_->equations()[3 * n + comp] < 0) {
+          throw Error("the controlled node set has a constrained component", ctl.where("nodes"),
+                      "control a free component of a free node set");
+        }
+        dc.dofs.push_back(3 * n + comp);
+      }
+      dc.target = ctl.real("displacement");
+      for (const auto& l : node_.list("loads")) {
+        if (l.has("amplitude")) {
+          throw Error("displacement control scales every load with the load factor; this load has its own amplitude",
+                      l.where("amplitude"), "remove the amplitude of the loads in a displacement-controlled analysis");
+        }
+      }
+      s.control = dc;
+    }
     ok = run_static(*system_, state_, s, newton, callback, &failure);
   } else if (analysis_type_ == "dynamic") {
     DynamicSettings s;

@@ -222,8 +222,17 @@ Schema analysis_schema() {
       .real("energy_tolerance", 1e-16, "", "or when |du . R| <= tol * (first iteration's value)",
             Range::positive())
       .boolean("line_search", false, "energy line search (for snap-through; plain Newton otherwise)");
+  Schema control;
+  control.string("nodes", config::required, "node set whose mean displacement is controlled")
+      .string("component", config::required, "controlled component", {"x", "y", "z"})
+      .real("displacement", config::required, "m", "final value of the controlled displacement");
   Schema stat;
-  stat.integer("increments", 10, "uniform increments of the load factor from 0 to 1", {1, 1000000})
+  stat.section("control", control,
+               "displacement control (Batoz & Dhatt): the load factor becomes an unknown and the mean "
+               "displacement of a node set is driven to a target in equal increments (follows limit points); "
+               "loads keep their default amplitude (the load factor)",
+               config::optional)
+      .integer("increments", 10, "uniform increments of the load factor from 0 to 1", {1, 1000000})
       .integer("max_cutbacks", 10, "halvings of a failing increment before giving up", {0, 60})
       .real_vector("report_at", std::vector<double>{}, -1, "",
                    "load factors hit exactly and written (in addition to output.interval)",
