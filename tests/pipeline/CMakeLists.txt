@@ -1,1 +1,79 @@
-# filled in by the owner of tests/pipeline
+# Tests of the `valvesim` command line (label unit): each runs the executable through
+# expect.cmake, which checks the exact exit code (0 success, 2 a user error reported by
+# valvesim::Error; a crash matches neither) and what the output must say.
+set(expect ${CMAKE_CURRENT_SOURCE_DIR}/expect.cmake)
+set(work ${CMAKE_CURRENT_BINARY_DIR})
+
+function(valvesim_cli_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "EXPECT;ARGS")
+  add_test(NAME pipeline.cli.${name}
+           COMMAND ${CMAKE_COMMAND} ${arg_EXPECT} -P ${expect} -- $<TARGET_FILE:valvesim> ${arg_ARGS})
+  set_tests_properties(pipeline.cli.${name} PROPERTIES LABELS unit TIMEOUT 120)
+endfunction()
+
+valvesim_cli_test(version
+  EXPECT -DEXIT=0 "-DMATCH_1=^valvesim ${PROJECT_VERSION}\n$"
+  ARGS --version)
+
+valvesim_cli_test(help_lists_subcommands
+  EXPECT -DEXIT=0 "-DMATCH_1=\n  verify +run a verification suite" "-DMATCH_2=\n  case +run a solver case"
+  ARGS --help)
+
+valvesim_cli_test(verify_unknown_suite
+  EXPECT -DEXIT=2 "-DMATCH_1=unknown verification suite" "-DMATCH_2=nosuchsuite"
+         "-DMATCH_3=use one of: solid"
+  ARGS verify nosuchsuite)
+
+valvesim_cli_test(verify_unknown_case
+  EXPECT -DEXIT=2 "-DMATCH_1=no solid verification case named 'nosuchcase'"
+         "-DMATCH_2=use one of: patch-membrane, "
+  ARGS verify solid --case nosuchcase)
+
+valvesim_cli_test(case_print_defaults
+  EXPECT -DEXIT=0 "-DMATCH_1=\n *# youngs_modulus: <required> +# real, Pa"
+         "-DMATCH_2=\n *residual_tolerance: 1e-10 +#" "-DMATCH_3=\n  mesh: +# section, required"
+  ARGS case --print-defaults)
+
+valvesim_cli_test(case_without_file
+  EXPECT -DEXIT=2 "-DMATCH_1=no case file given" "-DMATCH_2=--print-defaults"
+  ARGS case)
+
+valvesim_cli_test(case_missing_file
+  EXPECT -DEXIT=2 "-DMATCH_1=${work}/no-such-case.yaml: cannot open the case file"
+  ARGS case ${work}/no-such-case.yaml)
+
+# A case file with one misspelt key: the error names file, line, key and the nearest key.
+file(WRITE ${work}/misspelt-key.yaml
+"solid:
+  mesh: {type: plate, length_x: 1, length_y: 0.1, thickness: 0.01, nx: 4}
+  materials:
+    - {name: steel, type: svk, youngs_modulos: 2.0e11, poisson_ratio: 0.3}
+  sections:
+    - {material: steel}
+  constraints:
+    - {nodes: xmin, type: fixed}
+  analysis: {type: static}
+")
+valvesim_cli_test(case_misspelt_key
+  EXPECT -DEXIT=2 "-DMATCH_1=misspelt-key.yaml:4: .*unknown key 'youngs_modulos'"
+         "-DMATCH_2=did you mean 'youngs_modulus'\\?"
+  ARGS case ${work}/misspelt-key.yaml)
+
+# --set of a parameter the case file does not declare is an error naming the declared ones.
+valvesim_cli_test(case_unknown_parameter
+  EXPECT -DEXIT=2 "-DMATCH_1=the case file has no parameter 'nosuch'" "-DMATCH_2=use one of: .*nx"
+  ARGS case ${PROJECT_SOURCE_DIR}/data/verify/solid/sze-cantilever-shear.yaml --set nosuch=1
+       --output ${work}/unused.results)
+
+valvesim_cli_test(verify_one_case_json
+  EXPECT -DEXIT=0 "-DMATCH_1=patch-membrane +sigma_x" "-DMATCH_2=solid: 3 passed, 0 failed"
+         -DFILE=${work}/x.json "-DFILE_MATCH_1=\"suite\": \"solid\"" "-DFILE_MATCH_2=\"passed\": 3,"
+         "-DFILE_MATCH_3=\"failed\": 0,"
+  ARGS --log-level warn verify solid --case patch-membrane --json ${work}/x.json)
+
+# Every example case file of docs/solid-case-format.md runs (see doc_examples.cmake).
+add_test(NAME pipeline.docs.solid_case_examples
+         COMMAND ${CMAKE_COMMAND} -DVALVESIM=$<TARGET_FILE:valvesim>
+                 -DDOC=${PROJECT_SOURCE_DIR}/docs/solid-case-format.md -DWORK=${work}/doc-examples
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/doc_examples.cmake)
+set_tests_properties(pipeline.docs.solid_case_examples PROPERTIES LABELS unit TIMEOUT 300)
