@@ -301,15 +301,17 @@ void compute_element(const ElementSetup& setup, const Matrix38& X, const Matrix3
   out.kaa_inv_kau.setZero();
   out.internal_force = fu;
   if (na > 0) {
-    const Eigen::MatrixXd kaa_n = kaa.topLeftCorner(na, na);
-    const Eigen::LDLT<Eigen::MatrixXd> ldlt(kaa_n);
+    // Fixed-size condensation (no heap allocation): unused modes get a unit
+    // diagonal and zero coupling, so they drop out of the 9x9 solve.
+    for (int i = na; i < kMaxEasModes; ++i) kaa(i, i) = 1.0;
+    const Eigen::LDLT<Eigen::Matrix<double, kMaxEasModes, kMaxEasModes>> ldlt(kaa);
     if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array().abs().minCoeff() > 0)) {
       throw NonPhysicalState("singular EAS matrix K_aa");
     }
-    out.kaa_inv_h.head(na) = ldlt.solve(h.head(na));
-    out.kaa_inv_kau.topRows(na) = ldlt.solve(kua.leftCols(na).transpose());
-    out.internal_force.noalias() -= kua.leftCols(na) * out.kaa_inv_h.head(na);
-    if (with_tangent) kuu.noalias() -= kua.leftCols(na) * out.kaa_inv_kau.topRows(na);
+    out.kaa_inv_h = ldlt.solve(h);
+    out.kaa_inv_kau = ldlt.solve(kua.transpose());
+    out.internal_force.noalias() -= kua * out.kaa_inv_h;
+    if (with_tangent) kuu.noalias() -= kua * out.kaa_inv_kau;
   }
 }
 

@@ -257,8 +257,9 @@ bool run_static(SolidSystem& system, SolidState& state, const StaticSettings& se
     info.strain_energy = forces.strain_energy;
     info.external_work = forces.external.dot(state.u);
     ++step;
-    log::info("  step {:4d}  load factor {:.6g}  iterations {:2d}  |R|/scale {:.2e}", step, target,
-              info.iterations, info.history.empty() ? 0.0 : info.history.back().relative_residual);
+    log::info("  step {:4d}  load factor {:.6g}  iterations {:2d}  |R|/scale {:.2e}  energy norm {:.2e}", step,
+              target, info.iterations, info.history.empty() ? 0.0 : info.history.back().relative_residual,
+              info.history.empty() ? 0.0 : info.history.back().energy_norm);
     lambda = target;
     // Grow back towards the base increment after a cut-back.
     increment = std::min(base, (cutbacks > 0 ? 1.0 : 1.5) * info.increment);
@@ -373,7 +374,9 @@ bool run_dynamic(SolidSystem& system, SolidState& state, const DynamicSettings& 
     info.strain_energy = forces.strain_energy;
     info.kinetic_energy = 0.5 * state.v.dot(system.mass_times(state.v));
     info.external_work = work;
-    log::debug("  step {:5d}  t {:.6g}  iterations {:2d}", step, state.time, info.iterations);
+    log::info("  step {:5d}  t {:.6g}  iterations {:2d}  |R|/scale {:.2e}  energy norm {:.2e}", step, state.time,
+              info.iterations, info.history.empty() ? 0.0 : info.history.back().relative_residual,
+              info.history.empty() ? 0.0 : info.history.back().energy_norm);
     if (on_step && !on_step(state, info)) return true;
     // After a cut-back, grow back towards the requested step.
     dt = cutbacks > 0 ? h : std::min(settings.dt, 2 * dt);
