@@ -10,6 +10,8 @@
 #include "common/core/error.hpp"
 #include "solver/solid/case/solid_case.hpp"
 #include "solver/solid/solid_system.hpp"
+#include "common/io/unstructured_grid.hpp"
+#include "common/io/vtu_writer.hpp"
 
 namespace valvesim::solid {
 namespace {
@@ -187,6 +189,39 @@ TEST(SolidCase, FaceTractionFieldConservesTotalForce) {
   Eigen::Vector3d total = Eigen::Vector3d::Zero();
   for (std::size_t n = 0; n < model.mesh.num_nodes(); ++n) total += f.external.segment<3>(3 * n);
   EXPECT_LE((total - expected).norm(), 1e-12 * expected.norm());
+}
+
+TEST(SolidCase, MeshFileWithLengthUnitGivesTheSameAnswerAsTheGenerator) {
+  // The cantilever mesh written as a .vtu in millimetres (with its xmin/xmax sets as
+  // set:<name> arrays) and read back through `type: file` must reproduce the
+  // generator's result.
+  const fs::path dir = temp_dir("meshfile");
+  auto generated = make_case(kCantilever, dir, false);
+  generated->run();
+  const auto& mesh = generated->model().mesh;
+  io::UnstructuredGrid g;
+  g.points = mesh.points * 1e3;
+  for (const auto& hex : mesh.hexes) g.add_cell(io::vtk_cell::kHexahedron, std::vector<std::int64_t>(hex.begin(), hex.end()));
+  for (const char* set : {"xmin", "xmax"}) {
+    std::vector<double> flag(mesh.num_nodes(), 0.0);
+    for (auto n : mesh.node_sets.at(set)) flag[n] = 1.0;
+    g.add_point_data(std::string("set:") + set, 1, flag);
+  }
+  io::write_vtu(dir / "plate.vtu", g);
+  std::string text = replace(kCantilever, "{type: plate, length_x: 1, length_y: 0.1, thickness: 0.01, nx: 8, ny: 1}",
+                             "{type: file, path: plate.vtu, length_unit: mm}");
+  text = replace(text, "{type: traction, faces: xmax, value: [0, 0, 1.0]}",
+                 "{type: nodal_force, nodes: xmax, force: [0, 0, 2.5e-4]}");
+  std::string reference = replace(kCantilever, "{type: traction, faces: xmax, value: [0, 0, 1.0]}",
+                                  "{type: nodal_force, nodes: xmax, force: [0, 0, 2.5e-4]}");
+  auto from_file = make_case(text, dir, false);
+  from_file->run();
+  auto from_generator = make_case(reference, temp_dir("meshfile_ref"), false);
+  from_generator->run();
+  const double w_file = from_file->probes()[0].value.back()(2);
+  const double w_gen = from_generator->probes()[0].value.back()(2);
+  EXPECT_GT(std::abs(w_gen), 0.0);
+  EXPECT_NEAR(w_file, w_gen, 1e-9 * std::abs(w_gen));
 }
 
 TEST(CaseParameters, DefaultsOverridesAndUnknownNames) {
