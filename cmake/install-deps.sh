@@ -25,7 +25,7 @@ case "${1:-}" in
   --check) check_only=true ;;
   "") ;;
   -h | --help)
-    sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'
+    sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'
     exit 0
     ;;
   *)
