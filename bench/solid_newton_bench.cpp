@@ -37,15 +37,16 @@ double median(std::vector<double> v) {
 }
 
 struct Result {
-  double assembly_s = 0;      // tangent + forces
-  double residual_s = 0;      // forces only
+  double assembly_s = 0;  // tangent + forces
+  double residual_s = 0;  // forces only
   double factorize_s = 0;
   double solve_s = 0;
   double newton_s = 0;
   int free_dofs = 0;
 };
 
-Result measure(solid::ElementFormulation form, const solid::Material& mat, int repeat, bool follower) {
+Result measure(solid::ElementFormulation form, const solid::Material& mat, int repeat,
+               bool follower) {
   solid::SolidModel model;
   mesh::CylinderSpec spec;
   spec.radius = 12e-3;
@@ -119,8 +120,10 @@ int main(int argc, char** argv) {
   std::string json;
   int repeat = 5;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json = argv[++i];
-    else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::max(1, std::atoi(argv[++i]));
+    if (!std::strcmp(argv[i], "--json") && i + 1 < argc)
+      json = argv[++i];
+    else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc)
+      repeat = std::max(1, std::atoi(argv[++i]));
     else {
       std::fprintf(stderr, "usage: %s [--json FILE] [--repeat N]\n", argv[0]);
       return 2;
@@ -149,28 +152,33 @@ int main(int argc, char** argv) {
     r.shell = measure(solid::ElementFormulation::kSolidShell, *fung, repeat, r.follower);
     r.hex = measure(solid::ElementFormulation::kHex8, *fung, repeat, r.follower);
   }
-  std::printf("solid Newton iteration, %d solid-shell elements, %d free dofs, 1 core, median of %d\n", elements,
-              rows[0].shell.free_dofs, repeat);
+  std::printf(
+      "solid Newton iteration, %d solid-shell elements, %d free dofs, 1 core, median of %d\n",
+      elements, rows[0].shell.free_dofs, repeat);
   std::printf("baseline: plain hex8 on the same mesh, same run\n");
   auto line = [](const char* name, double a, double b) {
     std::printf("  %-34s %12.4g %12.4g %10.3f\n", name, a, b, a / b);
   };
   for (const auto& r : rows) {
-    std::printf("\n%s\n  %-34s %12s %12s %10s\n", r.label, "", "solid_shell", "hex8 (base)", "ratio");
+    std::printf("\n%s\n  %-34s %12s %12s %10s\n", r.label, "", "solid_shell", "hex8 (base)",
+                "ratio");
     line("assembly, tangent + forces [s]", r.shell.assembly_s, r.hex.assembly_s);
     line("  throughput [elements/s]", elements / r.shell.assembly_s, elements / r.hex.assembly_s);
     line("residual only [s]", r.shell.residual_s, r.hex.residual_s);
     line("factorisation [s]", r.shell.factorize_s, r.hex.factorize_s);
     line("solve [s]", r.shell.solve_s, r.hex.solve_s);
     line("Newton iteration [s]", r.shell.newton_s, r.hex.newton_s);
-    std::printf("  goal <= 0.25 s per Newton iteration: %s\n", r.shell.newton_s <= 0.25 ? "met" : "NOT met");
+    std::printf("  goal <= 0.25 s per Newton iteration: %s\n",
+                r.shell.newton_s <= 0.25 ? "met" : "NOT met");
   }
   if (!json.empty()) {
     std::ofstream out(json);
-    out << "{\n  \"benchmark\": \"solid_newton\",\n  \"elements\": " << elements << ",\n  \"free_dofs\": "
-        << rows[0].shell.free_dofs << ",\n  \"repeat\": " << repeat << ",\n  \"goal_newton_iteration_s\": 0.25,\n";
+    out << "{\n  \"benchmark\": \"solid_newton\",\n  \"elements\": " << elements
+        << ",\n  \"free_dofs\": " << rows[0].shell.free_dofs << ",\n  \"repeat\": " << repeat
+        << ",\n  \"goal_newton_iteration_s\": 0.25,\n";
     auto obj = [&](const Result& r) {
-      out << "{\"assembly_s\": " << r.assembly_s << ", \"elements_per_s\": " << elements / r.assembly_s
+      out << "{\"assembly_s\": " << r.assembly_s
+          << ", \"elements_per_s\": " << elements / r.assembly_s
           << ", \"residual_s\": " << r.residual_s << ", \"factorize_s\": " << r.factorize_s
           << ", \"solve_s\": " << r.solve_s << ", \"newton_iteration_s\": " << r.newton_s << "}";
     };
@@ -179,8 +187,8 @@ int main(int argc, char** argv) {
       obj(rows[i].shell);
       out << ", \"baseline_hex8\": ";
       obj(rows[i].hex);
-      out << ", \"ratio_newton_iteration\": " << rows[i].shell.newton_s / rows[i].hex.newton_s << "}"
-          << (i + 1 < rows.size() ? ",\n" : "\n");
+      out << ", \"ratio_newton_iteration\": " << rows[i].shell.newton_s / rows[i].hex.newton_s
+          << "}" << (i + 1 < rows.size() ? ",\n" : "\n");
     }
     out << "}\n";
   }

@@ -6,8 +6,8 @@
 #include "common/config/parse.hpp"
 #include "common/core/case_parameters.hpp"
 #include "common/core/log.hpp"
-#include "valvesim/version.hpp"
 #include "solver/solid/case/solid_case.hpp"
+#include "valvesim/version.hpp"
 
 namespace valvesim {
 

@@ -8,9 +8,9 @@
 
 #include "common/core/error.hpp"
 #include "common/core/log.hpp"
-#include "valvesim/version.hpp"
 #include "pipeline/case_command.hpp"
 #include "pipeline/verify_command.hpp"
+#include "valvesim/version.hpp"
 
 #ifndef VALVESIM_DATA_DIR
 #define VALVESIM_DATA_DIR "data"
@@ -28,7 +28,8 @@ std::map<std::string, std::string> parse_sets(const std::vector<std::string>& se
   for (const auto& s : sets) {
     const auto eq = s.find('=');
     if (eq == std::string::npos || eq == 0) {
-      throw valvesim::Error("expects name=value", {.field = "--set", .value = s}, "write e.g. --set nx=32");
+      throw valvesim::Error("expects name=value", {.field = "--set", .value = s},
+                            "write e.g. --set nx=32");
     }
     out[s.substr(0, eq)] = s.substr(eq + 1);
   }
@@ -42,9 +43,11 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("valvesim ") + valvesim::kVersion);
   app.require_subcommand(1);
   std::string log_level = "info";
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")->capture_default_str();
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")
+      ->capture_default_str();
 
-  auto* verify = app.add_subcommand("verify", "run a verification suite and compare with published references");
+  auto* verify = app.add_subcommand(
+      "verify", "run a verification suite and compare with published references");
   std::string suite, json_file, only, data_dir = default_data_dir(), verify_out;
   bool full = false;
   std::string suites_help;
@@ -52,11 +55,13 @@ int main(int argc, char** argv) {
     suites_help += "\n  " + s.name + ":";
     for (const auto& c : s.cases) suites_help += " " + c;
   }
-  verify->add_option("SUITE", suite, "suite name; suites and their cases:" + suites_help)->required();
+  verify->add_option("SUITE", suite, "suite name; suites and their cases:" + suites_help)
+      ->required();
   verify->add_flag("--full", full, "run the full benchmark sizes (slow) instead of the CI sizes");
   verify->add_option("--json", json_file, "also write the results as JSON to this file");
   verify->add_option("--case", only, "run only this case of the suite");
-  verify->add_option("--data", data_dir, "folder holding verify/<suite>/*.yaml")->capture_default_str();
+  verify->add_option("--data", data_dir, "folder holding verify/<suite>/*.yaml")
+      ->capture_default_str();
   verify->add_option("--output", verify_out, "write each case's result files under this folder");
 
   auto* kase = app.add_subcommand("case", "run a solver case from a YAML case file");
@@ -64,8 +69,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets;
   bool print_defaults = false;
   kase->add_option("FILE", case_file, "case file (.yaml)");
-  kase->add_flag("--print-defaults", print_defaults, "print every case-file key with its default, unit and help");
-  kase->add_option("--set", sets, "override a ${name:default} parameter of the case file (name=value)");
+  kase->add_flag("--print-defaults", print_defaults,
+                 "print every case-file key with its default, unit and help");
+  kase->add_option("--set", sets,
+                   "override a ${name:default} parameter of the case file (name=value)");
   kase->add_option("--output", case_out, "output folder (overrides output.folder)");
 
   try {
@@ -90,8 +97,9 @@ int main(int argc, char** argv) {
         return 0;
       }
       if (case_file.empty()) {
-        throw valvesim::Error("no case file given", {.field = "FILE"},
-                              "run `valvesim case FILE.yaml`, or `valvesim case --print-defaults` for the format");
+        throw valvesim::Error(
+            "no case file given", {.field = "FILE"},
+            "run `valvesim case FILE.yaml`, or `valvesim case --print-defaults` for the format");
       }
       return valvesim::run_case(case_file, parse_sets(sets), case_out);
     }

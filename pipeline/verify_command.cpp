@@ -15,7 +15,8 @@ std::vector<SuiteInfo> verification_suites() {
   return {{"solid", solid::solid_verification_cases(), solid::run_solid_verification}};
 }
 
-int run_verify(const std::string& suite, const VerifyOptions& options, const std::string& json_file) {
+int run_verify(const std::string& suite, const VerifyOptions& options,
+               const std::string& json_file) {
   const auto suites = verification_suites();
   const SuiteInfo* found = nullptr;
   std::string names;
@@ -23,15 +24,17 @@ int run_verify(const std::string& suite, const VerifyOptions& options, const std
     names += (names.empty() ? "" : ", ") + s.name;
     if (s.name == suite) found = &s;
   }
-  if (!found) throw Error("unknown verification suite", {.field = "SUITE", .value = suite}, "use one of: " + names);
+  if (!found)
+    throw Error("unknown verification suite", {.field = "SUITE", .value = suite},
+                "use one of: " + names);
   const auto records = found->run(options);
   int passed = 0, failed = 0;
-  std::printf("%-28s %-70s %14s %14s %10s %10s  %s\n", "case", "quantity", "measured", "reference", "rel.error",
-              "tolerance", "result");
+  std::printf("%-28s %-70s %14s %14s %10s %10s  %s\n", "case", "quantity", "measured", "reference",
+              "rel.error", "tolerance", "result");
   for (const auto& r : records) {
     const char* verdict = r.informational ? "info" : (r.pass ? "PASS" : "FAIL");
-    std::printf("%-28s %-70s %14.7g %14.7g %10.3e %10.3e  %s\n", r.name.c_str(), r.quantity.c_str(), r.value,
-                r.reference, r.rel_error, r.tolerance, verdict);
+    std::printf("%-28s %-70s %14.7g %14.7g %10.3e %10.3e  %s\n", r.name.c_str(), r.quantity.c_str(),
+                r.value, r.reference, r.rel_error, r.tolerance, verdict);
     if (r.informational) continue;
     (r.pass ? passed : failed)++;
   }
@@ -43,10 +46,15 @@ int run_verify(const std::string& suite, const VerifyOptions& options, const std
     j["full"] = options.full;
     j["cases"] = nlohmann::json::array();
     for (const auto& r : records) {
-      nlohmann::json c = {{"name", r.name},           {"quantity", r.quantity},   {"value", r.value},
-                          {"reference", r.reference}, {"tolerance", r.tolerance}, {"rel_error", r.rel_error},
+      nlohmann::json c = {{"name", r.name},
+                          {"quantity", r.quantity},
+                          {"value", r.value},
+                          {"reference", r.reference},
+                          {"tolerance", r.tolerance},
+                          {"rel_error", r.rel_error},
                           {"pass", r.informational ? true : r.pass},
-                          {"source", r.source},       {"informational", r.informational}};
+                          {"source", r.source},
+                          {"informational", r.informational}};
       j["cases"].push_back(c);
     }
     j["passed"] = passed;

@@ -12,6 +12,7 @@ std::vector<SuiteInfo> verification_suites();
 
 /// Runs a suite, prints the table, writes JSON if requested; returns the exit code
 /// (0 all passed, 1 some failed).
-int run_verify(const std::string& suite, const VerifyOptions& options, const std::string& json_file);
+int run_verify(const std::string& suite, const VerifyOptions& options,
+               const std::string& json_file);
 
 }  // namespace valvesim

@@ -30,7 +30,8 @@ std::string substitute_parameters(const std::string& text,
       const std::string body = text.substr(i + 2, close - i - 2);
       const std::size_t colon = body.find(':');
       if (colon == std::string::npos || colon == 0) {
-        throw Error("parameter marker without a default", {.file = source, .line = line, .value = "${" + body + "}"},
+        throw Error("parameter marker without a default",
+                    {.file = source, .line = line, .value = "${" + body + "}"},
                     "write parameters as ${name:default}");
       }
       const std::string name = body.substr(0, colon);
@@ -46,7 +47,8 @@ std::string substitute_parameters(const std::string& text,
     if (!seen.count(name)) {
       std::string known;
       for (const auto& s : seen) known += (known.empty() ? "" : ", ") + s;
-      throw Error("the case file has no parameter '" + name + "'", {.file = source, .value = name + "=" + value},
+      throw Error("the case file has no parameter '" + name + "'",
+                  {.file = source, .value = name + "=" + value},
                   known.empty() ? "this case file declares no ${name:default} parameters"
                                 : "use one of: " + known);
     }

@@ -4,8 +4,9 @@
 
 namespace valvesim {
 
-VerificationRecord make_record(std::string name, std::string quantity, double value, double reference,
-                               double tolerance, std::string source, double scale) {
+VerificationRecord make_record(std::string name, std::string quantity, double value,
+                               double reference, double tolerance, std::string source,
+                               double scale) {
   VerificationRecord r;
   r.name = std::move(name);
   r.quantity = std::move(quantity);

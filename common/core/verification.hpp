@@ -16,19 +16,20 @@ struct VerificationRecord {
   double tolerance = 0;  ///< allowed relative error (or absolute, see `absolute`)
   double rel_error = 0;  ///< |value - reference| / scale
   bool pass = false;
-  std::string source;    ///< citation of the reference
+  std::string source;          ///< citation of the reference
   bool informational = false;  ///< printed for context (e.g. the locking hex), not asserted
 };
 
 /// Relative error with respect to `scale` (|reference| when scale <= 0).
-VerificationRecord make_record(std::string name, std::string quantity, double value, double reference,
-                               double tolerance, std::string source, double scale = 0);
+VerificationRecord make_record(std::string name, std::string quantity, double value,
+                               double reference, double tolerance, std::string source,
+                               double scale = 0);
 
 struct VerifyOptions {
-  bool full = false;           ///< full benchmark sizes instead of CI sizes
-  std::string only;            ///< run only the case with this name (empty: all)
-  std::string data_dir;        ///< folder with the verification case files
-  std::string output_dir;      ///< where cases write their results (empty: in memory)
+  bool full = false;       ///< full benchmark sizes instead of CI sizes
+  std::string only;        ///< run only the case with this name (empty: all)
+  std::string data_dir;    ///< folder with the verification case files
+  std::string output_dir;  ///< where cases write their results (empty: in memory)
 };
 
 using VerificationSuite = std::function<std::vector<VerificationRecord>(const VerifyOptions&)>;

@@ -24,8 +24,8 @@
 
 namespace valvesim::mesh {
 
-inline constexpr std::array<std::array<int, 4>, 6> kHexFaceNodes = {{
-    {0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}}};
+inline constexpr std::array<std::array<int, 4>, 6> kHexFaceNodes = {
+    {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}}};
 
 /// One face of one hexahedron.
 struct FaceRef {
@@ -35,8 +35,8 @@ struct FaceRef {
 };
 
 struct VolumeMesh {
-  Eigen::Matrix3Xd points;                            ///< reference coordinates, one column per node [m]
-  std::vector<std::array<std::int32_t, 8>> hexes;     ///< cell connectivity (0-based node ids)
+  Eigen::Matrix3Xd points;  ///< reference coordinates, one column per node [m]
+  std::vector<std::array<std::int32_t, 8>> hexes;  ///< cell connectivity (0-based node ids)
   std::map<std::string, std::vector<std::int32_t>> node_sets;  ///< sorted, unique node ids
   std::map<std::string, std::vector<FaceRef>> face_sets;
   std::map<std::string, std::vector<std::int32_t>> cell_sets;  ///< sorted, unique cell ids

@@ -235,8 +235,10 @@ struct Kernel {
         h += (sn(2) * w) * outer_sym(ans.thickness[c].dn, 2, 2);
       }
       const auto& sh = ans.shear[p.level];
-      h += sn(4) * (0.5 * (1 - r) * outer_sym(sh[0].dn, 0, 2) + 0.5 * (1 + r) * outer_sym(sh[1].dn, 0, 2));
-      h += sn(5) * (0.5 * (1 - s) * outer_sym(sh[2].dn, 1, 2) + 0.5 * (1 + s) * outer_sym(sh[3].dn, 1, 2));
+      h += sn(4) *
+           (0.5 * (1 - r) * outer_sym(sh[0].dn, 0, 2) + 0.5 * (1 + r) * outer_sym(sh[1].dn, 0, 2));
+      h += sn(5) *
+           (0.5 * (1 - s) * outer_sym(sh[2].dn, 1, 2) + 0.5 * (1 + s) * outer_sym(sh[3].dn, 1, 2));
     }
     return h;
   }
@@ -246,9 +248,12 @@ struct Kernel {
 
 int eas_mode_count(ElementFormulation f) {
   switch (f) {
-    case ElementFormulation::kHex8: return 0;
-    case ElementFormulation::kHex8Eas: return 9;
-    case ElementFormulation::kSolidShell: return 7;
+    case ElementFormulation::kHex8:
+      return 0;
+    case ElementFormulation::kHex8Eas:
+      return 9;
+    case ElementFormulation::kSolidShell:
+      return 7;
   }
   return 0;
 }

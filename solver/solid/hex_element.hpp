@@ -56,11 +56,11 @@ struct ElementSetup {
 
 /// Condensed element contributions and what the EAS update needs afterwards.
 struct ElementResult {
-  Vector24 internal_force;  ///< f* = f_u - K_ua K_aa^-1 h
-  Matrix24 stiffness;       ///< K* = K_uu - K_ua K_aa^-1 K_au
-  double energy = 0;        ///< stored energy int W dV
-  EasVector kaa_inv_h;                                   ///< K_aa^-1 h
-  Eigen::Matrix<double, kMaxEasModes, 24> kaa_inv_kau;   ///< K_aa^-1 K_au
+  Vector24 internal_force;                              ///< f* = f_u - K_ua K_aa^-1 h
+  Matrix24 stiffness;                                   ///< K* = K_uu - K_ua K_aa^-1 K_au
+  double energy = 0;                                    ///< stored energy int W dV
+  EasVector kaa_inv_h;                                  ///< K_aa^-1 h
+  Eigen::Matrix<double, kMaxEasModes, 24> kaa_inv_kau;  ///< K_aa^-1 K_au
 };
 
 /// Evaluates one element. X: reference nodal coordinates (columns), u: nodal
@@ -74,12 +74,12 @@ Eigen::Matrix<double, 8, 8> element_mass(const Matrix38& X, double density);
 
 /// Stress state at one Gauss point, in global coordinates.
 struct GaussPointStress {
-  Eigen::Vector3d position;   ///< reference position
-  Eigen::Vector3d natural;    ///< (xi, eta, zeta)
-  Eigen::Matrix3d pk2;        ///< second Piola-Kirchhoff stress (global basis)
-  Eigen::Matrix3d cauchy;     ///< sigma = F S F^T / J
-  Eigen::Matrix3d strain;     ///< Green-Lagrange strain used by the material (global basis)
-  double weight = 0;          ///< quadrature weight times det J (reference volume)
+  Eigen::Vector3d position;  ///< reference position
+  Eigen::Vector3d natural;   ///< (xi, eta, zeta)
+  Eigen::Matrix3d pk2;       ///< second Piola-Kirchhoff stress (global basis)
+  Eigen::Matrix3d cauchy;    ///< sigma = F S F^T / J
+  Eigen::Matrix3d strain;    ///< Green-Lagrange strain used by the material (global basis)
+  double weight = 0;         ///< quadrature weight times det J (reference volume)
 };
 
 /// Stresses at the 8 Gauss points (same strain fields as compute_element).

@@ -22,9 +22,9 @@
 namespace valvesim::solid {
 
 struct MaterialResponse {
-  Vector6d stress;   ///< S, stress-like Voigt
-  Matrix6d tangent;  ///< C = dS/dE (strain-like Voigt)
-  double energy = 0; ///< W per unit reference volume
+  Vector6d stress;    ///< S, stress-like Voigt
+  Matrix6d tangent;   ///< C = dS/dE (strain-like Voigt)
+  double energy = 0;  ///< W per unit reference volume
 };
 
 class Material {
@@ -55,9 +55,9 @@ struct NeoHookeParameters {
 /// (E11, E22, E33, E12, E13, E23): Q = e^T A e. A monomial coefficient q for
 /// E_a E_b (a != b) in thesis eq. 26 enters as A_ab = A_ba = q/2.
 struct FungParameters {
-  double c = 0;          ///< [Pa]
+  double c = 0;                   ///< [Pa]
   Matrix6d a = Matrix6d::Zero();  ///< dimensionless
-  double bulk_modulus = 0;  ///< kappa [Pa]
+  double bulk_modulus = 0;        ///< kappa [Pa]
   double density = 0;
 };
 

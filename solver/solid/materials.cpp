@@ -64,7 +64,8 @@ class NeoHooke final : public Material {
     out.stress = stress_to_voigt(s);
     out.energy = 0.5 * mu_ * (k.trace_c - 3) - mu_ * log_j + 0.5 * lambda_ * log_j * log_j;
     if (with_tangent) {
-      out.tangent = lambda_ * dyad(k.c_inv) + 2 * (mu_ - lambda_ * log_j) * symmetric_product(k.c_inv);
+      out.tangent =
+          lambda_ * dyad(k.c_inv) + 2 * (mu_ - lambda_ * log_j) * symmetric_product(k.c_inv);
     }
   }
   double density() const override { return density_; }
@@ -87,7 +88,8 @@ class FungOrthotropic final : public Material {
     const double q = e.dot(ae);
     // exp(Q) beyond ~e^200 means strains far outside any physiological range:
     // treat as a non-admissible trial state so the solver cuts back.
-    if (!(q < 200.0)) throw NonPhysicalState("Fung exponent Q = " + std::to_string(q) + " too large");
+    if (!(q < 200.0))
+      throw NonPhysicalState("Fung exponent Q = " + std::to_string(q) + " too large");
     const double eq = std::exp(q);
     out.stress = c_ * eq * ae;
     out.energy = 0.5 * c_ * (eq - 1);

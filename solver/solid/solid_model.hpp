@@ -37,7 +37,7 @@ struct NodalForce {
 struct PressureLoad {
   std::string name;
   std::vector<mesh::FaceRef> faces;
-  double value = 0;  ///< [Pa]
+  double value = 0;                                            ///< [Pa]
   std::function<double(const Eigen::Vector3d&)> distribution;  ///< empty: uniform
   bool follower = true;
   Amplitude amplitude = linear_amplitude();
@@ -54,7 +54,7 @@ struct TractionLoad {
 /// Body force per unit mass (e.g. gravity) on cells.
 struct BodyForce {
   std::string name;
-  std::vector<std::int32_t> cells;  ///< empty: all cells
+  std::vector<std::int32_t> cells;                         ///< empty: all cells
   Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();  ///< [m/s^2]
   Amplitude amplitude = linear_amplitude();
 };

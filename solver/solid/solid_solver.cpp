@@ -66,8 +66,9 @@ bool newton_solve(SolidSystem& system, SolidState& state, const NewtonSettings& 
     ii.line_search = step;
     info.history.push_back(ii);
     info.iterations = it;
-    log::debug("    iteration {:2d}: |R| = {:.3e} (relative {:.3e}), energy {:.3e}, line search {:.2f}",
-               it, r.norm, ii.relative_residual, std::abs(step * g0), step);
+    log::debug(
+        "    iteration {:2d}: |R| = {:.3e} (relative {:.3e}), energy {:.3e}, line search {:.2f}",
+        it, r.norm, ii.relative_residual, std::abs(step * g0), step);
     if (!std::isfinite(r.norm)) return false;
     const bool by_residual = r.norm <= s.residual_tolerance * r.scale;
     const bool by_energy = std::abs(step * g0) <= s.energy_tolerance * energy0 && it > 1;
@@ -84,7 +85,8 @@ namespace {
 // constraint mean(u_c) = target (Batoz & Dhatt 1979): per iteration solve
 // K a = f_ref and K b = R, then dlambda = (target - mean(u + b)) / mean(a).
 bool control_increment(SolidSystem& system, SolidState& state, const DisplacementControl& ctl,
-                       double target, const NewtonSettings& s, StepInfo& info, AssembledForces& forces) {
+                       double target, const NewtonSettings& s, StepInfo& info,
+                       AssembledForces& forces) {
   const double inv_n = 1.0 / static_cast<double>(ctl.dofs.size());
   auto mean = [&](const Eigen::VectorXd& v) {
     double m = 0;
@@ -106,7 +108,8 @@ bool control_increment(SolidSystem& system, SolidState& state, const Displacemen
     system.add_free(a_full, a);
     system.add_free(b_full, b);
     const double ma = mean(a_full);
-    if (std::abs(ma) < 1e-300) throw NonPhysicalState("the controlled displacement does not respond to the load");
+    if (std::abs(ma) < 1e-300)
+      throw NonPhysicalState("the controlled displacement does not respond to the load");
     const double dlambda = (target - mean(state.u) - mean(b_full)) / ma;
     const Eigen::VectorXd du = b_full + dlambda * a_full;
     const double g = std::abs(du.dot(forces.external - forces.internal));
@@ -118,10 +121,12 @@ bool control_increment(SolidSystem& system, SolidState& state, const Displacemen
     ii.energy_norm = g;
     info.history.push_back(ii);
     info.iterations = it;
-    log::debug("    iteration {:2d}: |R| = {:.3e} (relative {:.3e}), lambda {:.6g}", it, ii.residual_norm,
-               ii.relative_residual, state.time);
-    const bool constraint_ok = std::abs(mean(state.u) - target) <= 1e-10 * std::max(1.0, std::abs(target));
-    if (it > 1 && constraint_ok && (ii.relative_residual <= s.residual_tolerance || g <= s.energy_tolerance * energy0)) {
+    log::debug("    iteration {:2d}: |R| = {:.3e} (relative {:.3e}), lambda {:.6g}", it,
+               ii.residual_norm, ii.relative_residual, state.time);
+    const bool constraint_ok =
+        std::abs(mean(state.u) - target) <= 1e-10 * std::max(1.0, std::abs(target));
+    if (it > 1 && constraint_ok &&
+        (ii.relative_residual <= s.residual_tolerance || g <= s.energy_tolerance * energy0)) {
       return true;
     }
     state.u += du;
@@ -132,9 +137,9 @@ bool control_increment(SolidSystem& system, SolidState& state, const Displacemen
   return false;
 }
 
-bool run_displacement_control(SolidSystem& system, SolidState& state, const StaticSettings& settings,
-                              const NewtonSettings& newton, const StepCallback& on_step,
-                              ConvergenceFailure* failure) {
+bool run_displacement_control(SolidSystem& system, SolidState& state,
+                              const StaticSettings& settings, const NewtonSettings& newton,
+                              const StepCallback& on_step, ConvergenceFailure* failure) {
   const auto& ctl = *settings.control;
   if (ctl.dofs.empty()) throw std::invalid_argument("displacement control needs dofs");
   double start = 0;
@@ -155,7 +160,8 @@ bool run_displacement_control(SolidSystem& system, SolidState& state, const Stat
       info.step = step + 1;
       info.increment = next - fraction;
       try {
-        ok = control_increment(system, state, ctl, start + next * (ctl.target - start), newton, info, forces);
+        ok = control_increment(system, state, ctl, start + next * (ctl.target - start), newton,
+                               info, forces);
       } catch (const NonPhysicalState& e) {
         ok = false;
         reason = e.what();
@@ -164,8 +170,8 @@ bool run_displacement_control(SolidSystem& system, SolidState& state, const Stat
       state = saved;
       if (++cutbacks > settings.max_cutbacks) break;
       next = fraction + 0.5 * (next - fraction);
-      log::info("  displacement fraction {:.6g}: {}; cutting the increment to {:.3g}", fraction, reason,
-                next - fraction);
+      log::info("  displacement fraction {:.6g}: {}; cutting the increment to {:.3g}", fraction,
+                reason, next - fraction);
     }
     if (!ok) {
       if (failure) *failure = {next, reason + " (displacement control)"};
@@ -179,8 +185,10 @@ bool run_displacement_control(SolidSystem& system, SolidState& state, const Stat
     info.control_fraction = fraction;
     info.strain_energy = forces.strain_energy;
     info.external_work = forces.external.dot(state.u);
-    log::info("  step {:4d}  controlled displacement {:.4g} of target  load factor {:.6g}  iterations {:2d}", step,
-              fraction, state.time, info.iterations);
+    log::info(
+        "  step {:4d}  controlled displacement {:.4g} of target  load factor {:.6g}  iterations "
+        "{:2d}",
+        step, fraction, state.time, info.iterations);
     if (cutbacks == 0) increment = std::min(1.0 / settings.increments, 1.5 * increment);
     if (on_step && !on_step(state, info)) return true;
   }
@@ -193,7 +201,8 @@ bool run_static(SolidSystem& system, SolidState& state, const StaticSettings& se
                 const NewtonSettings& newton, const StepCallback& on_step,
                 ConvergenceFailure* failure) {
   if (settings.increments < 1) throw std::invalid_argument("increments must be >= 1");
-  if (settings.control) return run_displacement_control(system, state, settings, newton, on_step, failure);
+  if (settings.control)
+    return run_displacement_control(system, state, settings, newton, on_step, failure);
   std::vector<double> marks = settings.report_at;
   marks.push_back(1.0);
   std::sort(marks.begin(), marks.end());
@@ -231,7 +240,9 @@ bool run_static(SolidSystem& system, SolidState& state, const StaticSettings& se
       system.apply_constraints(state, target);
       try {
         ok = newton_solve(system, state, newton, assemble, info);
-        if (!ok) reason = "Newton did not converge in " + std::to_string(newton.max_iterations) + " iterations";
+        if (!ok)
+          reason =
+              "Newton did not converge in " + std::to_string(newton.max_iterations) + " iterations";
       } catch (const NonPhysicalState& e) {
         ok = false;
         reason = e.what();
@@ -244,8 +255,8 @@ bool run_static(SolidSystem& system, SolidState& state, const StaticSettings& se
       info.step = step + 1;
       info.time = target;
       info.increment = target - lambda;
-      log::info("  load factor {:.6g}: {}; cutting the increment to {:.3g}", lambda + 2 * info.increment,
-                reason, info.increment);
+      log::info("  load factor {:.6g}: {}; cutting the increment to {:.3g}",
+                lambda + 2 * info.increment, reason, info.increment);
     }
     if (!ok) {
       state = saved;
@@ -257,9 +268,11 @@ bool run_static(SolidSystem& system, SolidState& state, const StaticSettings& se
     info.strain_energy = forces.strain_energy;
     info.external_work = forces.external.dot(state.u);
     ++step;
-    log::info("  step {:4d}  load factor {:.6g}  iterations {:2d}  |R|/scale {:.2e}  energy norm {:.2e}", step,
-              target, info.iterations, info.history.empty() ? 0.0 : info.history.back().relative_residual,
-              info.history.empty() ? 0.0 : info.history.back().energy_norm);
+    log::info(
+        "  step {:4d}  load factor {:.6g}  iterations {:2d}  |R|/scale {:.2e}  energy norm {:.2e}",
+        step, target, info.iterations,
+        info.history.empty() ? 0.0 : info.history.back().relative_residual,
+        info.history.empty() ? 0.0 : info.history.back().energy_norm);
     lambda = target;
     // Grow back towards the base increment after a cut-back.
     increment = std::min(base, (cutbacks > 0 ? 1.0 : 1.5) * info.increment);
@@ -350,7 +363,9 @@ bool run_dynamic(SolidSystem& system, SolidState& state, const DynamicSettings& 
       info.increment = h;
       try {
         ok = newton_solve(system, state, newton, assemble, info);
-        if (!ok) reason = "Newton did not converge in " + std::to_string(newton.max_iterations) + " iterations";
+        if (!ok)
+          reason =
+              "Newton did not converge in " + std::to_string(newton.max_iterations) + " iterations";
       } catch (const NonPhysicalState& e) {
         ok = false;
         reason = e.what();
@@ -374,8 +389,9 @@ bool run_dynamic(SolidSystem& system, SolidState& state, const DynamicSettings& 
     info.strain_energy = forces.strain_energy;
     info.kinetic_energy = 0.5 * state.v.dot(system.mass_times(state.v));
     info.external_work = work;
-    log::info("  step {:5d}  t {:.6g}  iterations {:2d}  |R|/scale {:.2e}  energy norm {:.2e}", step, state.time,
-              info.iterations, info.history.empty() ? 0.0 : info.history.back().relative_residual,
+    log::info("  step {:5d}  t {:.6g}  iterations {:2d}  |R|/scale {:.2e}  energy norm {:.2e}",
+              step, state.time, info.iterations,
+              info.history.empty() ? 0.0 : info.history.back().relative_residual,
               info.history.empty() ? 0.0 : info.history.back().energy_norm);
     if (on_step && !on_step(state, info)) return true;
     // After a cut-back, grow back towards the requested step.
@@ -388,8 +404,9 @@ std::vector<double> natural_frequencies(SolidSystem& system, int count,
                                         std::vector<Eigen::VectorXd>* modes) {
   const int n = system.num_free();
   if (n > 6000) {
-    throw std::runtime_error("modal analysis is dense and limited to 6000 free dofs; this model has " +
-                             std::to_string(n));
+    throw std::runtime_error(
+        "modal analysis is dense and limited to 6000 free dofs; this model has " +
+        std::to_string(n));
   }
   SolidState st;
   st.resize(system.model());

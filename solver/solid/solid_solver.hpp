@@ -23,7 +23,7 @@ struct NewtonSettings {
   int max_iterations = 25;
   /// ||R|| <= tol * force scale (element internal forces before cancellation, |f_ext|)
   double residual_tolerance = 1e-10;
-  double energy_tolerance = 1e-16;   ///< or |du.R| <= tol * |du_0.R_0| (first iteration)
+  double energy_tolerance = 1e-16;  ///< or |du.R| <= tol * |du_0.R_0| (first iteration)
   bool line_search = true;
 };
 
@@ -37,7 +37,7 @@ struct IterationInfo {
 
 struct StepInfo {
   int step = 0;
-  double time = 0;  ///< load factor (static) or time (dynamic)
+  double time = 0;              ///< load factor (static) or time (dynamic)
   double control_fraction = 0;  ///< displacement control: fraction of the target reached
   double increment = 0;
   int iterations = 0;
@@ -59,9 +59,9 @@ struct DisplacementControl {
 };
 
 struct StaticSettings {
-  int increments = 10;               ///< initial uniform increments of the load factor
-  int max_cutbacks = 10;             ///< halvings of an increment before giving up
-  std::vector<double> report_at;     ///< load factors that must be hit exactly
+  int increments = 10;                         ///< initial uniform increments of the load factor
+  int max_cutbacks = 10;                       ///< halvings of an increment before giving up
+  std::vector<double> report_at;               ///< load factors that must be hit exactly
   std::optional<DisplacementControl> control;  ///< displacement instead of load control
 };
 

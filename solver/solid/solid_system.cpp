@@ -1,7 +1,7 @@
 #include "solver/solid/solid_system.hpp"
 
-#include <Eigen/Dense>
 #include <Eigen/CholmodSupport>
+#include <Eigen/Dense>
 #include <Eigen/UmfPackSupport>
 #include <algorithm>
 #include <cmath>
@@ -30,7 +30,8 @@ Matrix38 element_displacements(const mesh::VolumeMesh& mesh, std::size_t cell,
   return d;
 }
 
-SolidSystem::SolidSystem(const SolidModel& model) : model_(model), solver_(std::make_unique<Solver>()) {
+SolidSystem::SolidSystem(const SolidModel& model)
+    : model_(model), solver_(std::make_unique<Solver>()) {
   solver_->chol.cholmod().print = 0;  // a non-SPD tangent is handled by falling back to LU
   // Tangent patterns are structurally symmetric: UMFPACK's symmetric strategy with
   // METIS ordering factorises them ~2x faster than its defaults (bench/README.md).
@@ -187,8 +188,8 @@ FacePoint face_point(double s, double t) {
 
 }  // namespace
 
-void SolidSystem::add_face_loads(const SolidState& state, double t, bool with_tangent,
-                                 double scale, Eigen::VectorXd& fext) {
+void SolidSystem::add_face_loads(const SolidState& state, double t, bool with_tangent, double scale,
+                                 Eigen::VectorXd& fext) {
   const auto& mesh = model_.mesh;
   const double g = 1.0 / std::sqrt(3.0);
   const double gp[2] = {-g, g};
@@ -223,7 +224,8 @@ void SolidSystem::add_face_loads(const SolidState& state, double t, bool with_ta
             const Eigen::Matrix3d sa = skew(a), sb = skew(b);
             for (int i = 0; i < 4; ++i) {
               for (int j = 0; j < 4; ++j) {
-                const Eigen::Matrix3d blk = (scale * p.n(i) * pressure) * (p.nt(j) * sa - p.ns(j) * sb);
+                const Eigen::Matrix3d blk =
+                    (scale * p.n(i) * pressure) * (p.nt(j) * sa - p.ns(j) * sb);
                 add_to_tangent(f.cell, local[i], local[j], blk);
               }
             }
@@ -242,7 +244,8 @@ void SolidSystem::add_face_loads(const SolidState& state, double t, bool with_ta
           const FacePoint p = face_point(s, r);
           const double da = (x0 * p.ns).cross(x0 * p.nt).norm();
           for (int i = 0; i < 4; ++i) {
-            fext.segment<3>(3 * mesh.hexes[f.cell][local[i]]) += (p.n(i) * da * amp) * load.traction;
+            fext.segment<3>(3 * mesh.hexes[f.cell][local[i]]) +=
+                (p.n(i) * da * amp) * load.traction;
           }
         }
       }
@@ -294,7 +297,8 @@ void SolidSystem::assemble(const SolidState& state, double t, bool with_tangent,
     const Matrix38 ue = element_displacements(mesh, e, state.u);
     compute_element(setup, coordinates_[e], ue, state.alpha[e], with_tangent, res);
     const auto& hex = mesh.hexes[e];
-    for (int a = 0; a < 8; ++a) out.internal.segment<3>(3 * hex[a]) += res.internal_force.segment<3>(3 * a);
+    for (int a = 0; a < 8; ++a)
+      out.internal.segment<3>(3 * hex[a]) += res.internal_force.segment<3>(3 * a);
     out.strain_energy += res.energy;
     scale2 += res.internal_force.squaredNorm();
     eas_alpha0_[e] = state.alpha[e];
@@ -316,7 +320,8 @@ void SolidSystem::assemble(const SolidState& state, double t, bool with_tangent,
       const double rho = model_.elements[e].material->density();
       const auto m = element_mass(coordinates_[e], rho);
       const auto& hex = mesh.hexes[e];
-      for (int a = 0; a < 8; ++a) out.external.segment<3>(3 * hex[a]) += (amp * m.row(a).sum()) * bf.acceleration;
+      for (int a = 0; a < 8; ++a)
+        out.external.segment<3>(3 * hex[a]) += (amp * m.row(a).sum()) * bf.acceleration;
     };
     if (bf.cells.empty()) {
       for (std::size_t e = 0; e < mesh.num_cells(); ++e) add_cell(e);
@@ -337,7 +342,8 @@ void SolidSystem::clear_tangent() { std::fill(k_.valuePtr(), k_.valuePtr() + k_.
 
 void SolidSystem::add_mass_to_tangent(double scale) {
   double* values = k_.valuePtr();
-  for (std::size_t i = 0; i < mass_free_values_.size(); ++i) values[i] += scale * mass_free_values_[i];
+  for (std::size_t i = 0; i < mass_free_values_.size(); ++i)
+    values[i] += scale * mass_free_values_[i];
 }
 
 Eigen::VectorXd SolidSystem::mass_times(const Eigen::VectorXd& x) const { return mass_full_ * x; }
@@ -374,7 +380,7 @@ void SolidSystem::factorize() {
 
 Eigen::VectorXd SolidSystem::solve(const Eigen::VectorXd& b_free) {
   Eigen::VectorXd x = using_chol_ ? Eigen::VectorXd(solver_->chol.solve(b_free))
-                                   : Eigen::VectorXd(solver_->lu.solve(b_free));
+                                  : Eigen::VectorXd(solver_->lu.solve(b_free));
   if (!x.allFinite()) throw NonPhysicalState("linear solve produced non-finite values");
   return x;
 }

@@ -77,8 +77,7 @@ class SolidSystem {
   void build_pattern();
   void add_face_loads(const SolidState& state, double t, bool with_tangent, double scale,
                       Eigen::VectorXd& fext);
-  void add_to_tangent(std::size_t cell, int a, int b,
-                      const Eigen::Matrix3d& block);
+  void add_to_tangent(std::size_t cell, int a, int b, const Eigen::Matrix3d& block);
 
   const SolidModel& model_;
   std::vector<int> equation_;
@@ -87,7 +86,7 @@ class SolidSystem {
   std::vector<std::int32_t> value_index_;  // per element 24x24 -> index into k_ values, -1
   std::vector<double> mass_free_values_;   // consistent mass in k_'s pattern
   Eigen::SparseMatrix<double> mass_full_;
-  std::vector<EasVector> eas_kaa_inv_h_;   // per element, from the last assembly
+  std::vector<EasVector> eas_kaa_inv_h_;  // per element, from the last assembly
   std::vector<Eigen::Matrix<double, kMaxEasModes, 24>> eas_kaa_inv_kau_;
   std::vector<EasVector> eas_alpha0_;
   std::vector<Matrix38> coordinates_;

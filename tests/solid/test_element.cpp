@@ -29,7 +29,8 @@ Matrix38 sample_displacement(double scale) {
 }
 
 // Iterates the EAS parameters to local equilibrium h(u, alpha) = 0.
-EasVector equilibrate(const ElementSetup& s, const Matrix38& x, const Matrix38& u, EasVector alpha) {
+EasVector equilibrate(const ElementSetup& s, const Matrix38& x, const Matrix38& u,
+                      EasVector alpha) {
   ElementResult r;
   for (int it = 0; it < 30; ++it) {
     compute_element(s, x, u, alpha, false, r);
@@ -84,8 +85,10 @@ TEST(Element, RigidRotationIsStressFree) {
   const Eigen::Matrix3d rot =
       Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, -0.5, 0.8).normalized()).toRotationMatrix();
   Matrix38 u;
-  for (int a = 0; a < 8; ++a) u.col(a) = rot * x.col(a) + Eigen::Vector3d(0.3, 0.2, -0.1) - x.col(a);
-  for (auto f : {ElementFormulation::kHex8, ElementFormulation::kHex8Eas, ElementFormulation::kSolidShell}) {
+  for (int a = 0; a < 8; ++a)
+    u.col(a) = rot * x.col(a) + Eigen::Vector3d(0.3, 0.2, -0.1) - x.col(a);
+  for (auto f :
+       {ElementFormulation::kHex8, ElementFormulation::kHex8Eas, ElementFormulation::kSolidShell}) {
     ElementSetup s;
     s.formulation = f;
     s.material = mat.get();
@@ -117,8 +120,10 @@ TEST(Element, HomogeneousStrainIsReproducedExactlyOnDistortedElement) {
   hgrad << 0.02, 0.01, -0.005, 0.004, -0.01, 0.003, 0.002, -0.006, 0.015;
   const Eigen::Matrix3d f = Eigen::Matrix3d::Identity() + hgrad;
   const Eigen::Matrix3d e_exact = 0.5 * (f.transpose() * f - Eigen::Matrix3d::Identity());
-  for (auto form : {ElementFormulation::kHex8, ElementFormulation::kHex8Eas, ElementFormulation::kSolidShell}) {
-    const Matrix38 x = form == ElementFormulation::kSolidShell ? flat_distorted_hex(0.2) : distorted_hex(0.2);
+  for (auto form :
+       {ElementFormulation::kHex8, ElementFormulation::kHex8Eas, ElementFormulation::kSolidShell}) {
+    const Matrix38 x =
+        form == ElementFormulation::kSolidShell ? flat_distorted_hex(0.2) : distorted_hex(0.2);
     const Matrix38 u = hgrad * x;
     ElementSetup s;
     s.formulation = form;
@@ -138,7 +143,8 @@ TEST(Element, InvertedReferenceElementIsRejected) {
   ElementSetup s;
   s.material = mat.get();
   ElementResult r;
-  EXPECT_THROW(compute_element(s, x, Matrix38::Zero(), EasVector::Zero(), true, r), NonPhysicalState);
+  EXPECT_THROW(compute_element(s, x, Matrix38::Zero(), EasVector::Zero(), true, r),
+               NonPhysicalState);
 }
 
 TEST(Element, MassMatrixIntegratesDensityTimesVolume) {

@@ -56,15 +56,15 @@ FungParameters fung_parameters() {
   FungParameters p;
   p.c = 5.0e3;
   p.a.setZero();
-  p.a(0, 0) = 60;   // A1 E11^2
-  p.a(1, 1) = 25;   // A2 E22^2
+  p.a(0, 0) = 60;             // A1 E11^2
+  p.a(1, 1) = 25;             // A2 E22^2
   p.a(0, 1) = p.a(1, 0) = 6;  // 2 A3 E11 E22
-  p.a(3, 3) = 12;   // A4 E12^2
+  p.a(3, 3) = 12;             // A4 E12^2
   p.a(0, 3) = p.a(3, 0) = 1.5;
   p.a(1, 3) = p.a(3, 1) = -1.0;
-  p.a(4, 4) = 8;    // transverse shear
+  p.a(4, 4) = 8;  // transverse shear
   p.a(5, 5) = 8;
-  p.a(2, 2) = 10;   // E33^2
+  p.a(2, 2) = 10;  // E33^2
   p.a(2, 4) = p.a(4, 2) = 0.5;
   p.bulk_modulus = 2.0e5;
   p.density = 1000;

@@ -8,10 +8,10 @@
 #include "common/config/parse.hpp"
 #include "common/core/case_parameters.hpp"
 #include "common/core/error.hpp"
-#include "solver/solid/case/solid_case.hpp"
-#include "solver/solid/solid_system.hpp"
 #include "common/io/unstructured_grid.hpp"
 #include "common/io/vtu_writer.hpp"
+#include "solver/solid/case/solid_case.hpp"
+#include "solver/solid/solid_system.hpp"
 
 namespace valvesim::solid {
 namespace {
@@ -43,7 +43,8 @@ fs::path temp_dir(const std::string& name) {
   return d;
 }
 
-std::unique_ptr<SolidCase> make_case(const std::string& text, const fs::path& dir, bool write = true) {
+std::unique_ptr<SolidCase> make_case(const std::string& text, const fs::path& dir,
+                                     bool write = true) {
   const fs::path file = dir / "case.yaml";
   std::ofstream(file) << text;
   const config::Node root = config::parse_string(text, solid_case_file_schema(), file.string());
@@ -79,21 +80,24 @@ TEST(SolidCase, LinearCantileverMatchesBeamTheoryAndWritesParaViewFiles) {
   ASSERT_EQ(c->probes().size(), 1u);
   EXPECT_NEAR(c->probes()[0].value.back()(2), exact, 0.02 * exact);
   const fs::path out = dir / "case.results";
-  for (const char* f : {"solid.pvd", "solid_000000.vtu", "probes.csv", "probes.h5", "convergence.csv", "resolved.yaml"}) {
+  for (const char* f : {"solid.pvd", "solid_000000.vtu", "probes.csv", "probes.h5",
+                        "convergence.csv", "resolved.yaml"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
   EXPECT_FALSE(fs::exists(out / "probes.csv.partial"));
 }
 
 TEST(SolidCase, UnknownNodeSetNamesTheLineAndTheSetsThatExist) {
-  const std::string msg = error_of(replace(kCantilever, "{nodes: xmin, type: fixed}", "{nodes: xmn, type: fixed}"));
+  const std::string msg =
+      error_of(replace(kCantilever, "{nodes: xmin, type: fixed}", "{nodes: xmn, type: fixed}"));
   EXPECT_NE(msg.find("case.yaml:10"), std::string::npos) << msg;
   EXPECT_NE(msg.find("'xmn' does not exist"), std::string::npos) << msg;
   EXPECT_NE(msg.find("xmin"), std::string::npos) << msg;
 }
 
 TEST(SolidCase, UndefinedMaterialIsReported) {
-  const std::string msg = error_of(replace(kCantilever, "- {material: steel}", "- {material: titanium}"));
+  const std::string msg =
+      error_of(replace(kCantilever, "- {material: steel}", "- {material: titanium}"));
   EXPECT_NE(msg.find("'titanium' is not defined"), std::string::npos) << msg;
   EXPECT_NE(msg.find("steel"), std::string::npos) << msg;
 }
@@ -105,28 +109,33 @@ TEST(SolidCase, MisspeltKeySuggestsTheNearestOne) {
 }
 
 TEST(SolidCase, UnconstrainedModelFailsWithAFix) {
-  const std::string msg = error_of(replace(kCantilever, "    - {nodes: xmin, type: fixed}\n", "    []\n"));
+  const std::string msg =
+      error_of(replace(kCantilever, "    - {nodes: xmin, type: fixed}\n", "    []\n"));
   EXPECT_NE(msg.find("could not converge"), std::string::npos) << msg;
   EXPECT_NE(msg.find("rigid-body"), std::string::npos) << msg;
 }
 
 TEST(SolidCase, DynamicAnalysisNeedsDensity) {
   std::string text = replace(kCantilever, ", density: 1000", "");
-  text = replace(text, "analysis: {type: static, increments: 1}", "analysis: {type: dynamic, time_step: 0.01, end_time: 0.02}");
+  text = replace(text, "analysis: {type: static, increments: 1}",
+                 "analysis: {type: dynamic, time_step: 0.01, end_time: 0.02}");
   const std::string msg = error_of(text);
   EXPECT_NE(msg.find("positive density"), std::string::npos) << msg;
 }
 
 TEST(SolidCase, AnisotropicMaterialWithoutFrameIsRejected) {
-  const std::string text = replace(kCantilever, "{name: steel, type: svk, youngs_modulus: 1.0e7, poisson_ratio: 0.3, density: 1000}",
-                                   "{name: steel, type: fung, c: 1000, E11E11: 10}");
+  const std::string text =
+      replace(kCantilever,
+              "{name: steel, type: svk, youngs_modulus: 1.0e7, poisson_ratio: 0.3, density: 1000}",
+              "{name: steel, type: fung, c: 1000, E11E11: 10}");
   const std::string msg = error_of(text);
   EXPECT_NE(msg.find("needs a material frame"), std::string::npos) << msg;
 }
 
 TEST(SolidCase, BadFormulaIsReported) {
-  const std::string text = replace(kCantilever, "{nodes: xmin, type: fixed}",
-                                   "{nodes: xmin, type: displacement, value: [\"0\", \"0\", \"1e-3*(x+\"]}");
+  const std::string text =
+      replace(kCantilever, "{nodes: xmin, type: fixed}",
+              "{nodes: xmin, type: displacement, value: [\"0\", \"0\", \"1e-3*(x+\"]}");
   const std::string msg = error_of(text);
   EXPECT_NE(msg.find("cannot read the formula"), std::string::npos) << msg;
 }
@@ -201,15 +210,17 @@ TEST(SolidCase, MeshFileWithLengthUnitGivesTheSameAnswerAsTheGenerator) {
   const auto& mesh = generated->model().mesh;
   io::UnstructuredGrid g;
   g.points = mesh.points * 1e3;
-  for (const auto& hex : mesh.hexes) g.add_cell(io::vtk_cell::kHexahedron, std::vector<std::int64_t>(hex.begin(), hex.end()));
+  for (const auto& hex : mesh.hexes)
+    g.add_cell(io::vtk_cell::kHexahedron, std::vector<std::int64_t>(hex.begin(), hex.end()));
   for (const char* set : {"xmin", "xmax"}) {
     std::vector<double> flag(mesh.num_nodes(), 0.0);
     for (auto n : mesh.node_sets.at(set)) flag[n] = 1.0;
     g.add_point_data(std::string("set:") + set, 1, flag);
   }
   io::write_vtu(dir / "plate.vtu", g);
-  std::string text = replace(kCantilever, "{type: plate, length_x: 1, length_y: 0.1, thickness: 0.01, nx: 8, ny: 1}",
-                             "{type: file, path: plate.vtu, length_unit: mm}");
+  std::string text = replace(
+      kCantilever, "{type: plate, length_x: 1, length_y: 0.1, thickness: 0.01, nx: 8, ny: 1}",
+      "{type: file, path: plate.vtu, length_unit: mm}");
   text = replace(text, "{type: traction, faces: xmax, value: [0, 0, 1.0]}",
                  "{type: nodal_force, nodes: xmax, force: [0, 0, 2.5e-4]}");
   std::string reference = replace(kCantilever, "{type: traction, faces: xmax, value: [0, 0, 1.0]}",

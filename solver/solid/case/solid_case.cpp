@@ -1,9 +1,9 @@
 #include "solver/solid/case/solid_case.hpp"
 
+#include <fmt/format.h>
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <iterator>
 #include <set>
 
@@ -67,7 +67,8 @@ mesh::VolumeMesh build_mesh(const config::Node& m, const std::filesystem::path& 
     s.r_inner = m.real("inner_radius");
     s.r_outer = m.real("outer_radius");
     if (!(s.r_outer > s.r_inner)) {
-      throw Error("outer_radius must exceed inner_radius", m.where("outer_radius"), "swap the radii");
+      throw Error("outer_radius must exceed inner_radius", m.where("outer_radius"),
+                  "swap the radii");
     }
     s.theta0 = m.real("theta0");
     s.theta1 = m.real("theta1");
@@ -109,10 +110,12 @@ mesh::VolumeMesh build_mesh(const config::Node& m, const std::filesystem::path& 
                   "give two coordinates per point");
     }
     Eigen::Matrix2Xd p(2, pts.size() / 2);
-    for (std::size_t i = 0; i < pts.size() / 2; ++i) p.col(static_cast<Eigen::Index>(i)) << pts[2 * i], pts[2 * i + 1];
+    for (std::size_t i = 0; i < pts.size() / 2; ++i)
+      p.col(static_cast<Eigen::Index>(i)) << pts[2 * i], pts[2 * i + 1];
     const auto ids = integer_list(m, "quads");
     if (ids.size() % 4 != 0 || ids.empty()) {
-      throw Error("expects 4 point indexes per quad", m.where("quads"), "give a multiple of 4 indexes");
+      throw Error("expects 4 point indexes per quad", m.where("quads"),
+                  "give a multiple of 4 indexes");
     }
     std::vector<std::array<int, 4>> quads;
     for (std::size_t i = 0; i < ids.size(); i += 4) {
@@ -125,13 +128,15 @@ mesh::VolumeMesh build_mesh(const config::Node& m, const std::filesystem::path& 
       }
       quads.push_back({ids[i], ids[i + 1], ids[i + 2], ids[i + 3]});
     }
-    return mesh::make_extruded_quads(p, quads, m.real("thickness"), static_cast<int>(m.integer("nz")));
+    return mesh::make_extruded_quads(p, quads, m.real("thickness"),
+                                     static_cast<int>(m.integer("nz")));
   }
   // file
   std::filesystem::path path = m.string("path");
   if (path.is_relative()) path = case_file.parent_path() / path;
   mesh::VolumeMesh mesh = mesh::read_mesh(path.string());
-  static const std::map<std::string, double> scale = {{"m", 1.0}, {"cm", 1e-2}, {"mm", 1e-3}, {"um", 1e-6}};
+  static const std::map<std::string, double> scale = {
+      {"m", 1.0}, {"cm", 1e-2}, {"mm", 1e-3}, {"um", 1e-6}};
   mesh.points *= scale.at(m.string("length_unit"));
   return mesh;
 }
@@ -143,11 +148,14 @@ void add_sets(const config::Node& solid, mesh::VolumeMesh& mesh) {
     const double tol = f.real("tolerance");
     std::vector<mesh::FaceRef> faces;
     if (f.alternative() == "box") {
-      faces = mesh::boundary_faces_in_box(mesh, vec3(f.real_vector("min")), vec3(f.real_vector("max")), tol);
+      faces = mesh::boundary_faces_in_box(mesh, vec3(f.real_vector("min")),
+                                          vec3(f.real_vector("max")), tol);
     } else {
       const Eigen::Vector3d nrm = vec3(f.real_vector("normal"));
-      if (nrm.norm() == 0) throw Error("normal must not be zero", f.where("normal"), "give a direction");
-      faces = mesh::boundary_faces_on_plane(mesh, vec3(f.real_vector("point")), nrm.normalized(), tol);
+      if (nrm.norm() == 0)
+        throw Error("normal must not be zero", f.where("normal"), "give a direction");
+      faces =
+          mesh::boundary_faces_on_plane(mesh, vec3(f.real_vector("point")), nrm.normalized(), tol);
     }
     if (faces.empty()) {
       throw Error("face set '" + name + "' selects no boundary face", f.where(),
@@ -164,11 +172,13 @@ void add_sets(const config::Node& solid, mesh::VolumeMesh& mesh) {
       nodes = mesh::nodes_in_box(mesh, vec3(s.real_vector("min")), vec3(s.real_vector("max")), tol);
     } else if (how == "plane") {
       const Eigen::Vector3d nrm = vec3(s.real_vector("normal"));
-      if (nrm.norm() == 0) throw Error("normal must not be zero", s.where("normal"), "give a direction");
+      if (nrm.norm() == 0)
+        throw Error("normal must not be zero", s.where("normal"), "give a direction");
       nodes = mesh::nodes_on_plane(mesh, vec3(s.real_vector("point")), nrm.normalized(), tol);
     } else if (how == "cylinder") {
       nodes = mesh::nodes_on_cylinder(mesh, vec3(s.real_vector("axis_point")),
-                                      vec3(s.real_vector("axis_direction")).normalized(), s.real("radius"), tol);
+                                      vec3(s.real_vector("axis_direction")).normalized(),
+                                      s.real("radius"), tol);
     } else if (how == "ids") {
       for (int id : integer_list(s, "ids")) {
         if (id >= static_cast<int>(mesh.num_nodes())) {
@@ -182,7 +192,8 @@ void add_sets(const config::Node& solid, mesh::VolumeMesh& mesh) {
       nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
     } else if (how == "intersection") {
       const auto& names = s.string_list("sets");
-      if (names.empty()) throw Error("no sets to intersect", s.where("sets"), "list two or more node sets");
+      if (names.empty())
+        throw Error("no sets to intersect", s.where("sets"), "list two or more node sets");
       for (std::size_t k = 0; k < names.size(); ++k) {
         const auto it = mesh.node_sets.find(names[k]);
         if (it == mesh.node_sets.end()) {
@@ -231,8 +242,9 @@ const std::vector<std::int32_t>& find_node_set(const mesh::VolumeMesh& mesh, con
                                                const std::string& key) {
   const auto it = mesh.node_sets.find(n.string(key));
   if (it == mesh.node_sets.end()) {
-    throw Error("node set '" + n.string(key) + "' does not exist", n.where(key),
-                "use one of: " + available(keys_of(mesh.node_sets)) + " — or define it under node_sets");
+    throw Error(
+        "node set '" + n.string(key) + "' does not exist", n.where(key),
+        "use one of: " + available(keys_of(mesh.node_sets)) + " — or define it under node_sets");
   }
   return it->second;
 }
@@ -241,8 +253,9 @@ const std::vector<mesh::FaceRef>& find_face_set(const mesh::VolumeMesh& mesh, co
                                                 const std::string& key) {
   const auto it = mesh.face_sets.find(n.string(key));
   if (it == mesh.face_sets.end()) {
-    throw Error("face set '" + n.string(key) + "' does not exist", n.where(key),
-                "use one of: " + available(keys_of(mesh.face_sets)) + " — or define it under face_sets");
+    throw Error(
+        "face set '" + n.string(key) + "' does not exist", n.where(key),
+        "use one of: " + available(keys_of(mesh.face_sets)) + " — or define it under face_sets");
   }
   return it->second;
 }
@@ -266,7 +279,8 @@ std::unique_ptr<Material> build_material(const config::Node& m) {
   const std::string& type = m.alternative();
   const double rho = m.real("density");
   if (type == "svk") return make_svk({m.real("youngs_modulus"), m.real("poisson_ratio"), rho});
-  if (type == "neo_hooke") return make_neo_hooke({m.real("youngs_modulus"), m.real("poisson_ratio"), rho});
+  if (type == "neo_hooke")
+    return make_neo_hooke({m.real("youngs_modulus"), m.real("poisson_ratio"), rho});
   FungParameters p;
   p.c = m.real("c");
   p.bulk_modulus = m.real("bulk_modulus");
@@ -293,11 +307,13 @@ std::unique_ptr<Material> build_material(const config::Node& m) {
   return make_fung(p);
 }
 
-Eigen::Matrix3d frame_from_fibre(const Eigen::Vector3d& fibre_in, const Eigen::Vector3d& normal_in) {
+Eigen::Matrix3d frame_from_fibre(const Eigen::Vector3d& fibre_in,
+                                 const Eigen::Vector3d& normal_in) {
   Eigen::Vector3d n = normal_in.normalized();
   Eigen::Vector3d f = fibre_in - fibre_in.dot(n) * n;
   if (f.norm() < 1e-8 * fibre_in.norm()) {
-    throw Error("the fibre direction is normal to the shell", {}, "choose a fibre direction in the shell's plane");
+    throw Error("the fibre direction is normal to the shell", {},
+                "choose a fibre direction in the shell's plane");
   }
   f.normalize();
   Eigen::Matrix3d r;
@@ -327,7 +343,8 @@ Amplitude amplitude_of(const config::Node& n, bool dynamic) {
 std::array<bool, 3> components(const config::Node& n) {
   std::array<bool, 3> c = {false, false, false};
   const std::string& s = n.string("components");
-  if (s.empty()) throw Error("no component given", n.where("components"), "write any of x, y, z, e.g. \"xz\"");
+  if (s.empty())
+    throw Error("no component given", n.where("components"), "write any of x, y, z, e.g. \"xz\"");
   for (char ch : s) {
     if (ch < 'x' || ch > 'z') {
       throw Error("unknown component '" + std::string(1, ch) + "'", n.where("components"),
@@ -350,7 +367,10 @@ struct SolidCase::Output {
 
 SolidCase::SolidCase(const config::Node& solid, const std::filesystem::path& case_file,
                      SolidRunOptions options)
-    : node_(solid), case_file_(case_file), options_(std::move(options)), model_(std::make_unique<SolidModel>()) {
+    : node_(solid),
+      case_file_(case_file),
+      options_(std::move(options)),
+      model_(std::make_unique<SolidModel>()) {
   SolidModel& model = *model_;
   model.mesh = build_mesh(solid.section("mesh"), case_file_);
   mesh::check_mesh(model.mesh, case_file_.string());
@@ -362,7 +382,8 @@ SolidCase::SolidCase(const config::Node& solid, const std::filesystem::path& cas
   std::map<std::string, const Material*> materials;
   for (const auto& m : solid.list("materials")) {
     if (materials.count(m.string("name"))) {
-      throw Error("material '" + m.string("name") + "' is defined twice", m.where("name"), "give each material its own name");
+      throw Error("material '" + m.string("name") + "' is defined twice", m.where("name"),
+                  "give each material its own name");
     }
     model.materials.push_back(build_material(m));
     materials[m.string("name")] = model.materials.back().get();
@@ -371,7 +392,8 @@ SolidCase::SolidCase(const config::Node& solid, const std::filesystem::path& cas
                   "set density (kg/m^3) for material '" + m.string("name") + "'");
     }
   }
-  const Kinematics kin = solid.string("kinematics") == "linear" ? Kinematics::kLinear : Kinematics::kNonlinear;
+  const Kinematics kin =
+      solid.string("kinematics") == "linear" ? Kinematics::kLinear : Kinematics::kNonlinear;
   model.elements.assign(model.mesh.num_cells(), ElementSetup{});
   std::vector<char> assigned(model.mesh.num_cells(), 0);
   for (const auto& sec : solid.list("sections")) {
@@ -384,7 +406,7 @@ SolidCase::SolidCase(const config::Node& solid, const std::filesystem::path& cas
     setup.material = it->second;
     setup.kinematics = kin;
     const std::string& el = sec.string("element");
-    setup.formulation = el == "hex8" ? ElementFormulation::kHex8
+    setup.formulation = el == "hex8"       ? ElementFormulation::kHex8
                         : el == "hex8_eas" ? ElementFormulation::kHex8Eas
                                            : ElementFormulation::kSolidShell;
     const auto cells = find_cells(model.mesh, sec, "cells");
@@ -394,8 +416,10 @@ SolidCase::SolidCase(const config::Node& solid, const std::filesystem::path& cas
       fibre = sec.section("fibre");
       rule = fibre.alternative();
     } else if (it->second->anisotropic()) {
-      throw Error("material '" + sec.string("material") + "' is anisotropic and needs a material frame",
-                  sec.where(), "add fibre: {rule: circumferential, axis_direction: [0, 0, 1]} or rule: constant");
+      throw Error(
+          "material '" + sec.string("material") + "' is anisotropic and needs a material frame",
+          sec.where(),
+          "add fibre: {rule: circumferential, axis_direction: [0, 0, 1]} or rule: constant");
     }
     if (rule == "mesh" && model.mesh.fibres.size() != model.mesh.num_cells()) {
       throw Error("fibre rule 'mesh' but the mesh carries no per-cell fibres", fibre.where("rule"),
@@ -420,8 +444,8 @@ SolidCase::SolidCase(const config::Node& solid, const std::filesystem::path& cas
           const Eigen::Vector3d rel = centre - vec3(fibre.real_vector("axis_point"));
           dir = axis.cross(rel);
           if (dir.norm() < 1e-12) {
-            throw Error("cell " + std::to_string(c) + " lies on the fibre axis", fibre.where("axis_point"),
-                        "move the axis off the mesh");
+            throw Error("cell " + std::to_string(c) + " lies on the fibre axis",
+                        fibre.where("axis_point"), "move the axis off the mesh");
           }
         } else {
           dir = model.mesh.fibres[c];
@@ -457,7 +481,8 @@ SolidCase::SolidCase(const config::Node& solid, const std::filesystem::path& cas
       const auto comps = components(c);
       const auto& values = c.string_list("value");
       if (values.size() != 3) {
-        throw Error("expects three formulas (x, y, z)", c.where("value"), "write e.g. [\"0\", \"1e-3*x\", \"0\"]");
+        throw Error("expects three formulas (x, y, z)", c.where("value"),
+                    "write e.g. [\"0\", \"1e-3*x\", \"0\"]");
       }
       std::vector<Expression> expr;
       for (const auto& v : values) expr.emplace_back(v, c.where("value"));
@@ -511,8 +536,10 @@ SolidCase::SolidCase(const config::Node& solid, const std::filesystem::path& cas
       p.follower = l.boolean("follower");
       p.amplitude = amplitude_of(l, dynamic);
       const Expression dist(l.string("distribution"), l.where("distribution"));
-      if (dist.depends_on_position()) p.distribution = [dist](const Eigen::Vector3d& x) { return dist(x(0), x(1), x(2), 0); };
-      else p.value *= dist(0, 0, 0, 0);
+      if (dist.depends_on_position())
+        p.distribution = [dist](const Eigen::Vector3d& x) { return dist(x(0), x(1), x(2), 0); };
+      else
+        p.value *= dist(0, 0, 0, 0);
       model.pressures.push_back(p);
     } else if (type == "traction") {
       TractionLoad t;
@@ -545,13 +572,15 @@ SolidCase::SolidCase(const config::Node& solid, const std::filesystem::path& cas
 
   system_ = std::make_unique<SolidSystem>(model);
   if (system_->num_free() == 0) {
-    throw Error("every degree of freedom is constrained", solid.where("constraints"), "release some components");
+    throw Error("every degree of freedom is constrained", solid.where("constraints"),
+                "release some components");
   }
   state_.resize(model);
   if (dynamic) {
     const auto& v0 = analysis.string_list("initial_velocity");
     if (v0.size() != 3) {
-      throw Error("expects three formulas (x, y, z)", analysis.where("initial_velocity"), "write e.g. [\"0\", \"0\", \"0.1*x\"]");
+      throw Error("expects three formulas (x, y, z)", analysis.where("initial_velocity"),
+                  "write e.g. [\"0\", \"0\", \"0.1*x\"]");
     }
     for (int d = 0; d < 3; ++d) {
       const Expression e(v0[d], analysis.where("initial_velocity"));
@@ -599,7 +628,9 @@ io::UnstructuredGrid field_grid(const SolidModel& model, const SolidState& state
     g.add_cell(io::vtk_cell::kHexahedron, std::vector<std::int64_t>(hex.begin(), hex.end()));
   }
   const std::size_t nn = mesh.num_nodes();
-  auto nodal = [&](const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + 3 * nn); };
+  auto nodal = [&](const Eigen::VectorXd& v) {
+    return std::vector<double>(v.data(), v.data() + 3 * nn);
+  };
   g.add_point_data("displacement", 3, nodal(state.u));
   g.add_point_data("velocity", 3, nodal(state.v));
   g.add_point_data("acceleration", 3, nodal(state.a));
@@ -682,9 +713,10 @@ void SolidCase::record(const SolidState& state, const StepInfo& info, bool force
   }
   if (!output_) return;
   output_->probes_csv->row(row);
-  output_->convergence_csv->row({static_cast<double>(r.step), r.time, static_cast<double>(r.iterations),
-                                 static_cast<double>(r.cutbacks), r.relative_residual, r.strain_energy,
-                                 r.kinetic_energy, r.external_work});
+  output_->convergence_csv->row({static_cast<double>(r.step), r.time,
+                                 static_cast<double>(r.iterations), static_cast<double>(r.cutbacks),
+                                 r.relative_residual, r.strain_energy, r.kinetic_energy,
+                                 r.external_work});
   bool reported = force_vtu;
   for (double m : report_at_) reported = reported || std::abs(m - state.time) < 1e-12;
   const bool interval = vtu_interval_ > 0 && info.step % vtu_interval_ == 0;
@@ -711,7 +743,8 @@ void SolidCase::run() {
     std::vector<std::string> cols = {analysis_type_ == "static" ? "load_factor [-]" : "t [s]"};
     for (const auto& p : probes_) {
       const std::string unit = p.quantity == "reaction" ? "N" : "m";
-      for (const char* c : {"x", "y", "z"}) cols.push_back(p.name + "." + p.quantity + "_" + c + " [" + unit + "]");
+      for (const char* c : {"x", "y", "z"})
+        cols.push_back(p.name + "." + p.quantity + "_" + c + " [" + unit + "]");
     }
     output_->probes_csv = std::make_unique<io::CsvWriter>(output_folder_ / "probes.csv", cols);
     output_->convergence_csv = std::make_unique<io::CsvWriter>(
@@ -750,8 +783,11 @@ void SolidCase::run() {
       dc.target = ctl.real("displacement");
       for (const auto& l : node_.list("loads")) {
         if (l.has("amplitude")) {
-          throw Error("displacement control scales every load with the load factor; this load has its own amplitude",
-                      l.where("amplitude"), "remove the amplitude of the loads in a displacement-controlled analysis");
+          throw Error(
+              "displacement control scales every load with the load factor; this load has its own "
+              "amplitude",
+              l.where("amplitude"),
+              "remove the amplitude of the loads in a displacement-controlled analysis");
         }
       }
       s.control = dc;
@@ -759,7 +795,8 @@ void SolidCase::run() {
     ok = run_static(*system_, state_, s, newton, callback, &failure);
   } else if (analysis_type_ == "dynamic") {
     DynamicSettings s;
-    s.scheme = analysis.string("scheme") == "newmark" ? DynamicScheme::kNewmark : DynamicScheme::kGeneralizedAlpha;
+    s.scheme = analysis.string("scheme") == "newmark" ? DynamicScheme::kNewmark
+                                                      : DynamicScheme::kGeneralizedAlpha;
     s.beta = analysis.real("beta");
     s.gamma = analysis.real("gamma");
     s.rho_inf = analysis.real("rho_inf");
@@ -779,14 +816,17 @@ void SolidCase::run() {
   } else {
     std::vector<Eigen::VectorXd> modes;
     try {
-      frequencies_ = natural_frequencies(*system_, static_cast<int>(analysis.integer("modes")), &modes);
+      frequencies_ =
+          natural_frequencies(*system_, static_cast<int>(analysis.integer("modes")), &modes);
     } catch (const std::runtime_error& e) {
       throw Error(e.what(), analysis.where("type"), "use a coarser mesh for the modal analysis");
     }
-    for (std::size_t i = 0; i < frequencies_.size(); ++i) log::info("  mode {:3d}: {:.6g} Hz", i + 1, frequencies_[i]);
+    for (std::size_t i = 0; i < frequencies_.size(); ++i)
+      log::info("  mode {:3d}: {:.6g} Hz", i + 1, frequencies_[i]);
     if (output_) {
       io::CsvWriter csv(output_folder_ / "frequencies.csv", {"mode", "frequency [Hz]"});
-      for (std::size_t i = 0; i < frequencies_.size(); ++i) csv.row({static_cast<double>(i + 1), frequencies_[i]});
+      for (std::size_t i = 0; i < frequencies_.size(); ++i)
+        csv.row({static_cast<double>(i + 1), frequencies_[i]});
       csv.close();
       if (out.boolean("fields")) {
         io::PvdWriter pvd(output_folder_ / "modes.pvd");
@@ -810,11 +850,13 @@ void SolidCase::run() {
       for (const auto& p : probes_) {
         Eigen::MatrixXd m(static_cast<Eigen::Index>(p.time.size()), 4);
         for (std::size_t i = 0; i < p.time.size(); ++i) {
-          m.row(static_cast<Eigen::Index>(i)) << p.time[i], p.value[i](0), p.value[i](1), p.value[i](2);
+          m.row(static_cast<Eigen::Index>(i)) << p.time[i], p.value[i](0), p.value[i](1),
+              p.value[i](2);
         }
         h5.write("/probes/" + p.name, m);
-        h5.write_attribute("/probes/" + p.name, "columns",
-                           std::string(analysis_type_ == "static" ? "load_factor" : "t") + ",x,y,z");
+        h5.write_attribute(
+            "/probes/" + p.name, "columns",
+            std::string(analysis_type_ == "static" ? "load_factor" : "t") + ",x,y,z");
         h5.write_attribute("/probes/" + p.name, "quantity", p.quantity);
       }
       h5.close();
@@ -822,11 +864,14 @@ void SolidCase::run() {
   }
   if (!ok) {
     const std::string what = analysis_type_ == "static" ? "load factor" : "time";
-    throw Error(fmt::format("the solid solver could not converge at {} {:.6g}: {}", what, failure.time, failure.reason),
-                node_.where("analysis"),
-                analysis_type_ == "static"
-                    ? "use more increments, allow more cut-backs, or check constraints (rigid-body modes) and loads"
-                    : "use a smaller time_step, allow more cut-backs, or check constraints and loads");
+    throw Error(
+        fmt::format("the solid solver could not converge at {} {:.6g}: {}", what, failure.time,
+                    failure.reason),
+        node_.where("analysis"),
+        analysis_type_ == "static"
+            ? "use more increments, allow more cut-backs, or check constraints (rigid-body modes) "
+              "and loads"
+            : "use a smaller time_step, allow more cut-backs, or check constraints and loads");
   }
 }
 

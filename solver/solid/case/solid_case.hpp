@@ -25,7 +25,8 @@ struct ProbeHistory {
   std::string name;
   std::string quantity;  ///< displacement | reaction | position
   std::vector<double> time;
-  std::vector<Eigen::Vector3d> value;  ///< mean over the set (displacement, position) or sum (reaction)
+  std::vector<Eigen::Vector3d>
+      value;  ///< mean over the set (displacement, position) or sum (reaction)
 };
 
 struct StepRecord {

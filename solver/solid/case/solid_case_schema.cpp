@@ -28,8 +28,10 @@ Schema mesh_schema() {
   Schema annulus;
   annulus.real("inner_radius", config::required, "m", "inner radius", Range::positive())
       .real("outer_radius", config::required, "m", "outer radius", Range::positive())
-      .real("theta0", 0.0, "rad", "start angle", Range::closed(-4 * std::numbers::pi, 4 * std::numbers::pi))
-      .real("theta1", 2 * std::numbers::pi, "rad", "end angle (360 deg with closed: false is a slit plate)",
+      .real("theta0", 0.0, "rad", "start angle",
+            Range::closed(-4 * std::numbers::pi, 4 * std::numbers::pi))
+      .real("theta1", 2 * std::numbers::pi, "rad",
+            "end angle (360 deg with closed: false is a slit plate)",
             Range::closed(-4 * std::numbers::pi, 4 * std::numbers::pi))
       .real("thickness", config::required, "m", "thickness along z", Range::positive())
       .integer("nr", 4, "elements radially", {1, 100000})
@@ -59,11 +61,12 @@ Schema mesh_schema() {
   quads.real_vector("points", config::required, -1, "m", "2D points x0, y0, x1, y1, ...")
       .real_vector("quads", config::required, -1, "",
                    "quad corners (0-based point indexes, 4 per quad, counter-clockwise)")
-      .real("thickness", config::required, "m", "extrusion thickness along z (symmetric about z = 0)",
-            Range::positive())
+      .real("thickness", config::required, "m",
+            "extrusion thickness along z (symmetric about z = 0)", Range::positive())
       .integer("nz", 1, "elements through the thickness", {1, 64});
   Schema file;
-  file.string("path", config::required, "mesh file: gmsh .msh (v2/v4) or VTK .vtu with 8-node hexahedra; "
+  file.string("path", config::required,
+              "mesh file: gmsh .msh (v2/v4) or VTK .vtu with 8-node hexahedra; "
               "relative paths are relative to the case file")
       .string("length_unit", "m", "unit of the coordinates in the file", {"m", "cm", "mm", "um"});
   Schema m;
@@ -93,12 +96,18 @@ Schema node_set_schema() {
   Schema faces;
   faces.string("face_set", config::required, "the nodes of this face set");
   Schema inter;
-  inter.string_list("sets", config::required, "node sets (defined earlier or by the mesh) to intersect");
+  inter.string_list("sets", config::required,
+                    "node sets (defined earlier or by the mesh) to intersect");
   Schema s;
   s.string("name", config::required, "set name used by constraints, loads and probes")
-      .real("tolerance", 1e-9, "m", "distance tolerance of the geometric selections", Range::non_negative())
+      .real("tolerance", 1e-9, "m", "distance tolerance of the geometric selections",
+            Range::non_negative())
       .one_of("select", "how the nodes are chosen",
-              {{"box", box}, {"plane", plane}, {"cylinder", cylinder}, {"ids", ids}, {"faces", faces},
+              {{"box", box},
+               {"plane", plane},
+               {"cylinder", cylinder},
+               {"ids", ids},
+               {"faces", faces},
                {"intersection", inter}});
   return s;
 }
@@ -121,30 +130,35 @@ Schema face_set_schema() {
 Schema material_schema() {
   Schema svk;
   svk.real("youngs_modulus", config::required, "Pa", "Young's modulus E", Range::positive())
-      .real("poisson_ratio", config::required, "", "Poisson's ratio nu", Range{-1, 0.5, false, false});
+      .real("poisson_ratio", config::required, "", "Poisson's ratio nu",
+            Range{-1, 0.5, false, false});
   Schema neo = svk;
   Schema fung;
   fung.real("c", config::required, "Pa", "stress scale c of W = c/2 (exp(Q) - 1) (thesis eq. 24)",
             Range::positive())
-      .real("bulk_modulus", 0.0, "Pa",
-            "kappa of the volumetric term kappa/4 (J^2 - 1 - 2 ln J); > 0 keeps near-incompressible "
-            "tissue stable", Range::non_negative());
+      .real(
+          "bulk_modulus", 0.0, "Pa",
+          "kappa of the volumetric term kappa/4 (J^2 - 1 - 2 ln J); > 0 keeps near-incompressible "
+          "tissue stable",
+          Range::non_negative());
   for (const auto& mono : kFungMonomials) {
     fung.real(mono, 0.0, "",
               "coefficient of " + mono.substr(0, 3) + " " + mono.substr(3) +
-                  " in Q (tensor strain components in the material frame: 1 fibre, 2 cross-fibre, 3 normal)");
+                  " in Q (tensor strain components in the material frame: 1 fibre, 2 cross-fibre, "
+                  "3 normal)");
   }
   Schema s;
   s.string("name", config::required, "material name used by sections")
-      .real("density", 0.0, "kg/m^3", "mass density (needed by dynamics and body forces)", Range::non_negative())
-      .one_of("type", "constitutive law",
-              {{"svk", svk}, {"neo_hooke", neo}, {"fung", fung}});
+      .real("density", 0.0, "kg/m^3", "mass density (needed by dynamics and body forces)",
+            Range::non_negative())
+      .one_of("type", "constitutive law", {{"svk", svk}, {"neo_hooke", neo}, {"fung", fung}});
   return s;
 }
 
 Schema fibre_schema() {
   Schema constant;
-  constant.real_vector("direction", config::required, 3, "", "fibre direction (projected on the shell)");
+  constant.real_vector("direction", config::required, 3, "",
+                       "fibre direction (projected on the shell)");
   Schema circ;
   circ.real_vector("axis_point", std::vector<double>{0, 0, 0}, 3, "m", "a point on the axis")
       .real_vector("axis_direction", std::vector<double>{0, 0, 1}, 3, "", "axis direction");
@@ -159,7 +173,8 @@ Schema section_schema() {
   Schema s;
   s.string("cells", "all", "cell set (\"all\": every cell)")
       .string("material", config::required, "material name")
-      .string("element", "solid_shell", "element formulation: solid_shell (ANS+EAS, thickness = zeta), "
+      .string("element", "solid_shell",
+              "element formulation: solid_shell (ANS+EAS, thickness = zeta), "
               "hex8_eas (9 EAS modes, thick solids), hex8 (plain trilinear; locks in bending)",
               {"solid_shell", "hex8_eas", "hex8"})
       .section("fibre", fibre_schema(), "material frame for anisotropic laws", config::optional);
@@ -175,11 +190,13 @@ Schema constraint_schema() {
                    "displacement [m] per component (x, y, z) as formulas of x, y, z (reference "
                    "position) and t (load factor or time), e.g. '1e-3*(x + y/2)'");
   Schema sym;
-  sym.string("normal", config::required, "normal of the symmetry plane (the component fixed)", {"x", "y", "z"});
+  sym.string("normal", config::required, "normal of the symmetry plane (the component fixed)",
+             {"x", "y", "z"});
   Schema s;
   s.string("name", "", "label for messages")
       .string("nodes", config::required, "node set")
-      .one_of("type", "kind of constraint", {{"fixed", fixed}, {"displacement", disp}, {"symmetry", sym}});
+      .one_of("type", "kind of constraint",
+              {{"fixed", fixed}, {"displacement", disp}, {"symmetry", sym}});
   return s;
 }
 
@@ -193,9 +210,12 @@ Schema load_schema() {
       .string("amplitude", config::optional, amp_help);
   Schema pressure;
   pressure.string("faces", config::required, "face set")
-      .real("value", config::required, "Pa", "pressure, positive pushing against the outward face normal")
-      .string("distribution", "1", "dimensionless multiplier as a formula of the reference position x, y, z")
-      .boolean("follower", true, "act on the current face (with load stiffness); false: dead load on the "
+      .real("value", config::required, "Pa",
+            "pressure, positive pushing against the outward face normal")
+      .string("distribution", "1",
+              "dimensionless multiplier as a formula of the reference position x, y, z")
+      .boolean("follower", true,
+               "act on the current face (with load stiffness); false: dead load on the "
                "reference face")
       .string("amplitude", config::optional, amp_help);
   Schema traction;
@@ -204,34 +224,43 @@ Schema load_schema() {
       .string("amplitude", config::optional, amp_help);
   Schema body;
   body.string("cells", "all", "cell set")
-      .real_vector("acceleration", config::required, 3, "m/s^2", "body force per unit mass, e.g. gravity")
+      .real_vector("acceleration", config::required, 3, "m/s^2",
+                   "body force per unit mass, e.g. gravity")
       .string("amplitude", config::optional, amp_help);
   Schema s;
   s.string("name", "", "label for messages")
       .one_of("type", "kind of load",
-              {{"nodal_force", nodal}, {"pressure", pressure}, {"traction", traction}, {"body_force", body}});
+              {{"nodal_force", nodal},
+               {"pressure", pressure},
+               {"traction", traction},
+               {"body_force", body}});
   return s;
 }
 
 Schema analysis_schema() {
   Schema newton;
-  newton.integer("max_iterations", 25, "Newton iterations per increment before a cut-back", {1, 1000})
+  newton
+      .integer("max_iterations", 25, "Newton iterations per increment before a cut-back", {1, 1000})
       .real("residual_tolerance", 1e-10, "",
-            "converged when |R| <= tol * force scale (element internal forces before they cancel, |f_ext|)",
+            "converged when |R| <= tol * force scale (element internal forces before they cancel, "
+            "|f_ext|)",
             Range::positive())
       .real("energy_tolerance", 1e-16, "", "or when |du . R| <= tol * (first iteration's value)",
             Range::positive())
-      .boolean("line_search", false, "energy line search (for snap-through; plain Newton otherwise)");
+      .boolean("line_search", false,
+               "energy line search (for snap-through; plain Newton otherwise)");
   Schema control;
   control.string("nodes", config::required, "node set whose mean displacement is controlled")
       .string("component", config::required, "controlled component", {"x", "y", "z"})
       .real("displacement", config::required, "m", "final value of the controlled displacement");
   Schema stat;
-  stat.section("control", control,
-               "displacement control (Batoz & Dhatt): the load factor becomes an unknown and the mean "
-               "displacement of a node set is driven to a target in equal increments (follows limit points); "
-               "loads keep their default amplitude (the load factor)",
-               config::optional)
+  stat.section(
+          "control", control,
+          "displacement control (Batoz & Dhatt): the load factor becomes an unknown and the mean "
+          "displacement of a node set is driven to a target in equal increments (follows limit "
+          "points); "
+          "loads keep their default amplitude (the load factor)",
+          config::optional)
       .integer("increments", 10, "uniform increments of the load factor from 0 to 1", {1, 1000000})
       .integer("max_cutbacks", 10, "halvings of a failing increment before giving up", {0, 60})
       .real_vector("report_at", std::vector<double>{}, -1, "",
@@ -239,17 +268,20 @@ Schema analysis_schema() {
                    Range::closed(0, 1));
   Schema dyn;
   dyn.string("scheme", "newmark", "time integrator", {"newmark", "generalized_alpha"})
-      .real("beta", 0.25, "", "Newmark beta (0.25 with gamma 0.5: trapezoidal rule)", Range::open(0, 1))
+      .real("beta", 0.25, "", "Newmark beta (0.25 with gamma 0.5: trapezoidal rule)",
+            Range::open(0, 1))
       .real("gamma", 0.5, "", "Newmark gamma", Range::closed(0, 1))
       .real("rho_inf", 0.8, "", "generalised-alpha spectral radius at infinite frequency",
             Range::closed(0, 1))
       .real("time_step", config::required, "s", "time step", Range::positive())
       .real("end_time", config::required, "s", "final time", Range::positive())
       .integer("max_cutbacks", 6, "halvings of a failing time step", {0, 30})
-      .string_list("initial_velocity", std::vector<std::string>{"0", "0", "0"},
-                   "initial velocity [m/s] (x, y, z) as formulas of the reference position x, y, z");
+      .string_list(
+          "initial_velocity", std::vector<std::string>{"0", "0", "0"},
+          "initial velocity [m/s] (x, y, z) as formulas of the reference position x, y, z");
   Schema modal;
-  modal.integer("modes", 6, "number of natural frequencies (dense solve, up to 6000 free dofs)", {1, 1000});
+  modal.integer("modes", 6, "number of natural frequencies (dense solve, up to 6000 free dofs)",
+                {1, 1000});
   Schema s;
   s.section("newton", newton, "Newton-Raphson settings")
       .one_of("type", "analysis", {{"static", stat}, {"dynamic", dyn}, {"modal", modal}});
@@ -261,11 +293,14 @@ Schema output_schema() {
   probe.string("name", config::required, "probe name (column prefix)")
       .string("nodes", config::required, "node set")
       .string("quantity", "displacement",
-              "displacement (mean over the set), position (mean current position), reaction (sum over the set)",
+              "displacement (mean over the set), position (mean current position), reaction (sum "
+              "over the set)",
               {"displacement", "position", "reaction"});
   Schema s;
-  s.string("folder", "", "output folder; empty: <case file name without .yaml>.results next to the case file")
-      .integer("interval", 1, "write fields every N steps (0: only report_at and the last step)", {0, 1000000})
+  s.string("folder", "",
+           "output folder; empty: <case file name without .yaml>.results next to the case file")
+      .integer("interval", 1, "write fields every N steps (0: only report_at and the last step)",
+               {0, 1000000})
       .boolean("fields", true, "write .vtu/.pvd fields (probes and convergence are always written)")
       .list("probes", probe, "histories of node-set quantities (probes.csv, probes.h5)");
   return s;
@@ -276,11 +311,14 @@ Schema output_schema() {
 config::Schema solid_case_schema() {
   Schema s;
   s.section("mesh", mesh_schema(), "the hexahedral mesh", config::required)
-      .list("node_sets", node_set_schema(), "node sets defined by geometry (in addition to the mesh's own)")
+      .list("node_sets", node_set_schema(),
+            "node sets defined by geometry (in addition to the mesh's own)")
       .list("face_sets", face_set_schema(), "boundary face sets defined by geometry")
       .list("materials", material_schema(), "materials", config::required)
-      .list("sections", section_schema(), "which element and material each cell set uses", config::required)
-      .string("kinematics", "nonlinear", "nonlinear: total Lagrangian, large deformation; linear: small strain",
+      .list("sections", section_schema(), "which element and material each cell set uses",
+            config::required)
+      .string("kinematics", "nonlinear",
+              "nonlinear: total Lagrangian, large deformation; linear: small strain",
               {"nonlinear", "linear"})
       .list("constraints", constraint_schema(), "displacement constraints")
       .list("loads", load_schema(), "loads")

@@ -1,10 +1,10 @@
 #include "solver/solid/verify/solid_verification.hpp"
 
+#include <fmt/format.h>
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fmt/format.h>
 #include <functional>
 #include <map>
 #include <numbers>
@@ -21,16 +21,20 @@ namespace {
 using Params = std::map<std::string, std::string>;
 using Records = std::vector<VerificationRecord>;
 
-constexpr const char* kSzeSource = "Sze, Liu & Lo 2004, Finite Elem. Anal. Des. 40:1551 (benchmarks.md 1.3)";
-constexpr const char* kPatchSource = "MacNeal & Harder 1985 patch test, exact solution (benchmarks.md 1.1)";
+constexpr const char* kSzeSource =
+    "Sze, Liu & Lo 2004, Finite Elem. Anal. Des. 40:1551 (benchmarks.md 1.3)";
+constexpr const char* kPatchSource =
+    "MacNeal & Harder 1985 patch test, exact solution (benchmarks.md 1.1)";
 constexpr const char* kTurekSource = "Turek & Hron 2006, CSM tests (benchmarks.md 4.1)";
 
 class Runner {
  public:
   explicit Runner(const VerifyOptions& o) : options_(o) {}
 
-  std::unique_ptr<SolidCase> run(const std::string& file, const Params& params, const std::string& label) const {
-    const std::filesystem::path path = std::filesystem::path(options_.data_dir) / "solid" / (file + ".yaml");
+  std::unique_ptr<SolidCase> run(const std::string& file, const Params& params,
+                                 const std::string& label) const {
+    const std::filesystem::path path =
+        std::filesystem::path(options_.data_dir) / "solid" / (file + ".yaml");
     const std::string text = read_case_text(path.string(), params);
     const config::Node root = config::parse_string(text, solid_case_file_schema(), path.string());
     SolidRunOptions ro;
@@ -80,8 +84,9 @@ Records patch_membrane(const Runner& r) {
   for (int k = 0; k < 3; ++k) {
     double worst = ref[k], err = -1;
     for (std::size_t e = 0; e < m.mesh.num_cells(); ++e) {
-      for (const auto& gp : element_stresses(m.elements[e], element_coordinates(m.mesh, e),
-                                             element_displacements(m.mesh, e, c->state().u), c->state().alpha[e])) {
+      for (const auto& gp :
+           element_stresses(m.elements[e], element_coordinates(m.mesh, e),
+                            element_displacements(m.mesh, e, c->state().u), c->state().alpha[e])) {
         const double v = gp.cauchy(comp[k][0], comp[k][1]);
         if (std::abs(v - ref[k]) > err) {
           err = std::abs(v - ref[k]);
@@ -89,8 +94,9 @@ Records patch_membrane(const Runner& r) {
         }
       }
     }
-    out.push_back(make_record("patch-membrane", std::string(names[k]) + " (worst of 40 Gauss points)", worst,
-                              ref[k], 1e-8, kPatchSource));
+    out.push_back(make_record("patch-membrane",
+                              std::string(names[k]) + " (worst of 40 Gauss points)", worst, ref[k],
+                              1e-8, kPatchSource));
   }
   return out;
 }
@@ -99,7 +105,8 @@ Records patch_bending(const Runner& r) {
   const auto c = r.run("patch-bending", {}, "patch-bending");
   const auto& m = c->model();
   const double t = 0.001, d = 1.0e6 * t * t * t / (12 * (1 - 0.0625));
-  const double ref[3] = {d * 1.25e-3, d * 1.25e-3, d * 0.375 * 1e-3};  // D (k + nu k), D (1 - nu)/2 2 w_xy
+  const double ref[3] = {d * 1.25e-3, d * 1.25e-3,
+                         d * 0.375 * 1e-3};  // D (k + nu k), D (1 - nu)/2 2 w_xy
   const int comp[3][2] = {{0, 0}, {1, 1}, {0, 1}};
   const char* names[3] = {"Mx", "My", "Mxy"};
   Records out;
@@ -108,8 +115,9 @@ Records patch_bending(const Runner& r) {
     for (std::size_t e = 0; e < m.mesh.num_cells(); ++e) {
       // Moment per unit length M = -int sigma z dz, averaged over the element.
       double moment = 0, area = 0;
-      for (const auto& gp : element_stresses(m.elements[e], element_coordinates(m.mesh, e),
-                                             element_displacements(m.mesh, e, c->state().u), c->state().alpha[e])) {
+      for (const auto& gp :
+           element_stresses(m.elements[e], element_coordinates(m.mesh, e),
+                            element_displacements(m.mesh, e, c->state().u), c->state().alpha[e])) {
         moment -= gp.cauchy(comp[k][0], comp[k][1]) * gp.position(2) * gp.weight;
         area += gp.weight / t;
       }
@@ -119,15 +127,16 @@ Records patch_bending(const Runner& r) {
         worst = moment;
       }
     }
-    out.push_back(make_record("patch-bending", std::string(names[k]) + " (worst of 5 elements)", worst, ref[k],
-                              1e-8, kPatchSource));
+    out.push_back(make_record("patch-bending", std::string(names[k]) + " (worst of 5 elements)",
+                              worst, ref[k], 1e-8, kPatchSource));
   }
   return out;
 }
 
 Records simo_rifai(const Runner& r) {
   Records out;
-  const char* src = "Simo & Rifai 1990, IJNME 29:1595: exact M L^2/(2 E I) = 100 (benchmarks.md 1.2)";
+  const char* src =
+      "Simo & Rifai 1990, IJNME 29:1595: exact M L^2/(2 E I) = 100 (benchmarks.md 1.2)";
   for (double a : {0.0, 1.0, 2.0, 3.0, 4.0, 4.8}) {
     std::map<std::string, double> tip;
     for (const char* el : {"hex8", "hex8_eas", "solid_shell"}) {
@@ -136,8 +145,9 @@ Records simo_rifai(const Runner& r) {
       tip[el] = probe_at(*c, "tip", 1.0)(1);
     }
     const double hex_err = std::abs(tip["hex8"] - 100) / 100;
-    auto rec = make_record("simo-rifai-distortion", fmt::format("tip deflection, a = {}, plain hex8", a), tip["hex8"],
-                           100, 1.0, src);
+    auto rec =
+        make_record("simo-rifai-distortion", fmt::format("tip deflection, a = {}, plain hex8", a),
+                    tip["hex8"], 100, 1.0, src);
     rec.informational = true;
     out.push_back(rec);
     for (const char* el : {"hex8_eas", "solid_shell"}) {
@@ -159,10 +169,10 @@ Records sze_shear(const Runner& r) {
   Records out;
   for (int i = 0; i < 4; ++i) {
     const Eigen::Vector3d d = probe_at(*c, "tip", load[i]);
-    out.push_back(make_record("sze-cantilever-shear", fmt::format("-u_tip at P/Pmax = {}", load[i]), -d(0), ref_u[i],
-                              0.02, kSzeSource));
-    out.push_back(make_record("sze-cantilever-shear", fmt::format("w_tip at P/Pmax = {}", load[i]), d(2), ref_w[i],
-                              0.02, kSzeSource));
+    out.push_back(make_record("sze-cantilever-shear", fmt::format("-u_tip at P/Pmax = {}", load[i]),
+                              -d(0), ref_u[i], 0.02, kSzeSource));
+    out.push_back(make_record("sze-cantilever-shear", fmt::format("w_tip at P/Pmax = {}", load[i]),
+                              d(2), ref_w[i], 0.02, kSzeSource));
   }
   return out;
 }
@@ -174,13 +184,17 @@ Records sze_moment(const Runner& r) {
   Records out;
   for (double f : {0.25, 0.5, 0.75, 1.0}) {
     const double theta = 2 * std::numbers::pi * f;
-    const double u = length * (1 - std::sin(theta) / theta), w = length * (1 - std::cos(theta)) / theta;
+    const double u = length * (1 - std::sin(theta) / theta),
+                 w = length * (1 - std::cos(theta)) / theta;
     const Eigen::Vector3d d = probe_at(*c, "tip", f);
-    const std::string src = "Sze, Liu & Lo 2004 / exact elastica: -u = L(1 - sin t/t), w = L(1 - cos t)/t";
-    out.push_back(make_record("sze-cantilever-moment", fmt::format("-u_tip at M/Mmax = {} (error / L)", f), -d(0), u,
-                              0.01, src, length));
-    out.push_back(make_record("sze-cantilever-moment", fmt::format("w_tip at M/Mmax = {} (error / L)", f), d(2), w,
-                              0.01, src, length));
+    const std::string src =
+        "Sze, Liu & Lo 2004 / exact elastica: -u = L(1 - sin t/t), w = L(1 - cos t)/t";
+    out.push_back(make_record("sze-cantilever-moment",
+                              fmt::format("-u_tip at M/Mmax = {} (error / L)", f), -d(0), u, 0.01,
+                              src, length));
+    out.push_back(make_record("sze-cantilever-moment",
+                              fmt::format("w_tip at M/Mmax = {} (error / L)", f), d(2), w, 0.01,
+                              src, length));
   }
   return out;
 }
@@ -200,12 +214,15 @@ Records sze_annular(const Runner& r) {
 }
 
 Records hemisphere(const Runner& r) {
-  const auto c = r.run("pinched-hemisphere-linear", r.full() ? Params{{"n", "32"}} : Params{}, "pinched-hemisphere");
+  const auto c = r.run("pinched-hemisphere-linear", r.full() ? Params{{"n", "32"}} : Params{},
+                       "pinched-hemisphere");
   const char* src = "MacNeal & Harder 1985 / Belytschko et al. 1985: 0.094 (benchmarks.md 1.4)";
   Records out;
-  out.push_back(make_record("pinched-hemisphere-linear", "radial displacement under the outward load (x)",
+  out.push_back(make_record("pinched-hemisphere-linear",
+                            "radial displacement under the outward load (x)",
                             probe_at(*c, "load_x", 1.0)(0), 0.094, 0.02, src));
-  out.push_back(make_record("pinched-hemisphere-linear", "radial displacement under the inward load (-y)",
+  out.push_back(make_record("pinched-hemisphere-linear",
+                            "radial displacement under the inward load (-y)",
                             -probe_at(*c, "load_y", 1.0)(1), 0.094, 0.02, src));
   return out;
 }
@@ -213,7 +230,8 @@ Records hemisphere(const Runner& r) {
 Records thin_cantilever(const Runner& r) {
   const auto c = r.run("thin-cantilever-aspect-75", {}, "thin-cantilever-aspect-75");
   const double p = 1e-5, l = 15e-3, e = 1e6, i = 1e-3 * std::pow(0.2e-3, 3) / 12;
-  return {make_record("thin-cantilever-aspect-75", "linear tip deflection [m], L/t = 75, 10 elements",
+  return {make_record("thin-cantilever-aspect-75",
+                      "linear tip deflection [m], L/t = 75, 10 elements",
                       probe_at(*c, "tip", 1.0)(2), p * l * l * l / (3 * e * i), 0.02,
                       "Euler-Bernoulli beam theory P L^3 / (3 E I)")};
 }
@@ -235,7 +253,8 @@ struct Window {
 };
 
 Window last_period(const std::vector<double>& t, const std::vector<double>& y) {
-  const double hi = *std::max_element(y.begin(), y.end()), lo = *std::min_element(y.begin(), y.end());
+  const double hi = *std::max_element(y.begin(), y.end()),
+               lo = *std::min_element(y.begin(), y.end());
   const double mid = 0.5 * (hi + lo), band = 0.25 * (hi - lo);
   std::vector<double> up;
   bool armed = false;
@@ -266,7 +285,8 @@ Oscillation over(const Window& w, const std::vector<double>& t, const std::vecto
 }
 
 Records csm3(const Runner& r) {
-  const Params p = r.full() ? Params{{"nx", "80"}, {"dt", "0.0025"}, {"end_time", "10.0"}} : Params{};
+  const Params p =
+      r.full() ? Params{{"nx", "80"}, {"dt", "0.0025"}, {"end_time", "10.0"}} : Params{};
   const auto c = r.run("csm3", p, "csm3");
   const auto& a = probe(*c, "A");
   std::vector<double> ux, uy;
@@ -291,8 +311,9 @@ Records cantilever_frequency(const Runner& r) {
     const double e = 1e7, i = 0.1 * 1e-6 / 12, rho_a = 1000 * 0.1 * 0.01, l = 1.0;
     const double beta = 1.8751040687119611;
     const double f1 = beta * beta / (2 * std::numbers::pi * l * l) * std::sqrt(e * i / rho_a);
-    out.push_back(make_record("cantilever-frequency", "first bending frequency [Hz]", c->frequencies().at(0), f1,
-                              0.01, "Euler-Bernoulli cantilever: (1.8751^2 / 2 pi L^2) sqrt(E I / rho A)"));
+    out.push_back(make_record(
+        "cantilever-frequency", "first bending frequency [Hz]", c->frequencies().at(0), f1, 0.01,
+        "Euler-Bernoulli cantilever: (1.8751^2 / 2 pi L^2) sqrt(E I / rho A)"));
   }
   auto energy_history = [](const SolidCase& c) {
     std::vector<double> e;
@@ -305,22 +326,26 @@ Records cantilever_frequency(const Runner& r) {
     const std::size_t stride = std::max<std::size_t>(1, steps.size() / 10);
     const double e0 = steps.front().strain_energy + steps.front().kinetic_energy;
     for (std::size_t i = 0; i < steps.size(); i += stride) {
-      line += fmt::format(" t={:.3g}:{:.4f}", steps[i].time, (steps[i].strain_energy + steps[i].kinetic_energy) / e0);
+      line += fmt::format(" t={:.3g}:{:.4f}", steps[i].time,
+                          (steps[i].strain_energy + steps[i].kinetic_energy) / e0);
     }
     log::info("  energy history E(t)/E(0), {}:{}", label, line);
   };
   // Large free swing, trapezoidal rule: 1000 steps.
   {
-    const auto c = r.run("cantilever-swing", {{"scheme", "newmark"}}, "cantilever-swing-trapezoidal");
+    const auto c =
+        r.run("cantilever-swing", {{"scheme", "newmark"}}, "cantilever-swing-trapezoidal");
     const auto e = energy_history(*c);
     double drift = 0;
     for (double v : e) drift = std::max(drift, std::abs(v - e.front()) / e.front());
     log_history("trapezoidal, large swing", *c);
     double tip = 0;
     for (const auto& v : probe(*c, "tip").value) tip = std::max(tip, std::abs(v(2)));
-    auto rec = make_record("cantilever-frequency", fmt::format("max energy drift, trapezoidal, {} steps, tip swing {:.2f} L",
-                                                               c->steps().back().step, tip),
-                           drift, 0.0, 0.005, "trapezoidal rule conserves energy (issue 2: 0.5 %)", 1.0);
+    auto rec =
+        make_record("cantilever-frequency",
+                    fmt::format("max energy drift, trapezoidal, {} steps, tip swing {:.2f} L",
+                                c->steps().back().step, tip),
+                    drift, 0.0, 0.005, "trapezoidal rule conserves energy (issue 2: 0.5 %)", 1.0);
     out.push_back(rec);
   }
   // High-mode excitation: generalised-alpha dissipates, the trapezoidal rule does not.
@@ -335,7 +360,8 @@ Records cantilever_frequency(const Runner& r) {
     out.push_back(make_record(
         "cantilever-frequency",
         fmt::format("energy left after {} steps, short-wave excitation, {}", c->steps().back().step,
-                    alpha ? "generalised-alpha rho_inf = 0.5 (must fall below 50 %)" : "trapezoidal (must stay within 0.5 %)"),
+                    alpha ? "generalised-alpha rho_inf = 0.5 (must fall below 50 %)"
+                          : "trapezoidal (must stay within 0.5 %)"),
         e.back() / e.front(), alpha ? 0.0 : 1.0, alpha ? 0.5 : 0.005,
         "Chung & Hulbert 1993: rho_inf < 1 damps the highest modes", 1.0));
   }
@@ -393,8 +419,8 @@ Records fung(const Runner& r) {
   const double stretch = 0.2, length = 1e-3;
   auto pk2 = [](const SolidCase& c) {
     const auto& m = c.model();
-    return element_stresses(m.elements[0], element_coordinates(m.mesh, 0), element_displacements(m.mesh, 0, c.state().u),
-                            c.state().alpha[0])[0]
+    return element_stresses(m.elements[0], element_coordinates(m.mesh, 0),
+                            element_displacements(m.mesh, 0, c.state().u), c.state().alpha[0])[0]
         .pk2;
   };
   {
@@ -413,8 +439,10 @@ Records fung(const Runner& r) {
     const Eigen::Vector3d lam = cf.solve({1 + stretch, 1 + stretch, 1}, {false, false, true});
     const Eigen::Vector3d s = cf.stress(lam);
     const Eigen::Matrix3d fe = pk2(*c);
-    out.push_back(make_record("fung-homogeneous", "equibiaxial S11 [Pa]", fe(0, 0), s(0), 1e-8, src));
-    out.push_back(make_record("fung-homogeneous", "equibiaxial S22 [Pa]", fe(1, 1), s(1), 1e-8, src));
+    out.push_back(
+        make_record("fung-homogeneous", "equibiaxial S11 [Pa]", fe(0, 0), s(0), 1e-8, src));
+    out.push_back(
+        make_record("fung-homogeneous", "equibiaxial S22 [Pa]", fe(1, 1), s(1), 1e-8, src));
     out.push_back(make_record("fung-homogeneous", "equibiaxial thickness stretch lambda_3",
                               1 + probe_at(*c, "top", 1.0)(2) / length, lam(2), 1e-8, src));
   }
@@ -469,8 +497,8 @@ std::vector<VerificationRecord> run_solid_verification(const VerifyOptions& opti
   if (!found) {
     std::string known;
     for (const auto& n : solid_verification_cases()) known += (known.empty() ? "" : ", ") + n;
-    throw Error("no solid verification case named '" + options.only + "'", {.field = "--case", .value = options.only},
-                "use one of: " + known);
+    throw Error("no solid verification case named '" + options.only + "'",
+                {.field = "--case", .value = options.only}, "use one of: " + known);
   }
   return out;
 }
