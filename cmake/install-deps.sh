@@ -14,6 +14,9 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev libcli11-dev nlohmann-json3-dev
   libopenmpi-dev openmpi-bin libhdf5-openmpi-dev libvtk9-dev libsuitesparse-dev
   libgmsh-dev gmsh libmuparser-dev libgtest-dev
+  # optimised single-threaded BLAS for CHOLMOD/UMFPACK (about 3x faster factorisations than
+  # the reference BLAS; selected automatically through Debian's alternatives)
+  libopenblas0-serial
   # needed by the planned stages (preprocess: CGAL; fluid solver: PETSc, hypre); cheap to
   # install now. petsc-dev prints "update-alternatives: error: no alternatives for petsc"
   # while installing; that message is harmless (the install succeeds).
