@@ -251,6 +251,12 @@ bool run_static(SolidSystem& system, SolidState& state, const StaticSettings& se
       if (++cutbacks > settings.max_cutbacks) break;
       state = saved;
       target = lambda + 0.5 * (target - lambda);
+      if (target - lambda < 1e-6 * base) {
+        reason +=
+            " (the increment fell below 1e-6 of the initial increment: a limit point? try "
+            "displacement control)";
+        break;
+      }
       info = StepInfo{};
       info.step = step + 1;
       info.time = target;
@@ -317,6 +323,15 @@ bool run_dynamic(SolidSystem& system, SolidState& state, const DynamicSettings& 
     state.a = a_full;
   }
   Eigen::VectorXd fint_n = forces.internal, fext_n = forces.external;
+  {
+    // Step 0: the initial state with its equilibrium acceleration.
+    StepInfo initial;
+    initial.time = state.time;
+    initial.converged = true;
+    initial.strain_energy = forces.strain_energy;
+    initial.kinetic_energy = 0.5 * state.v.dot(system.mass_times(state.v));
+    if (on_step && !on_step(state, initial)) return true;
+  }
   double work = 0;
   int step = 0;
   const double t_end = settings.end_time;

@@ -2,6 +2,7 @@
 // reported with file, line and fix, and the outputs ParaView reads are written.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 
@@ -37,7 +38,11 @@ solid:
 )";
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("valvesim_solid_case_" + name);
+  // One folder per test and process: CTest runs the tests of this file in parallel.
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path d = fs::temp_directory_path() /
+                     ("valvesim_solid_case_" + name + "_" +
+                      (info ? std::string(info->name()) : "") + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -111,8 +116,15 @@ TEST(SolidCase, MisspeltKeySuggestsTheNearestOne) {
 TEST(SolidCase, UnconstrainedModelFailsWithAFix) {
   const std::string msg =
       error_of(replace(kCantilever, "    - {nodes: xmin, type: fixed}\n", "    []\n"));
-  EXPECT_NE(msg.find("could not converge"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("rigid-body"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("free to move rigidly"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("Fix:"), std::string::npos) << msg;
+}
+
+TEST(SolidCase, PartlyConstrainedModelNamesTheFreeMotion) {
+  // Only y and z fixed at the clamp: translation along x stays free.
+  const std::string msg = error_of(replace(kCantilever, "{nodes: xmin, type: fixed}",
+                                           "{nodes: xmin, type: fixed, components: yz}"));
+  EXPECT_NE(msg.find("translation along x"), std::string::npos) << msg;
 }
 
 TEST(SolidCase, DynamicAnalysisNeedsDensity) {

@@ -355,6 +355,52 @@ std::array<bool, 3> components(const config::Node& n) {
   return c;
 }
 
+// A static analysis needs constraints that remove all six rigid-body motions; with
+// a free motion the tangent is singular and the direct solver returns an arbitrary
+// drift. Checks the rank of the rigid motions restricted to the constrained dofs.
+void check_rigid_body_modes(const SolidModel& model, const SolidSystem& system,
+                            const ErrorContext& where) {
+  const auto& pts = model.mesh.points;
+  const Eigen::Vector3d centre = pts.rowwise().mean();
+  const double size =
+      std::max((pts.rowwise().maxCoeff() - pts.rowwise().minCoeff()).norm(), 1e-300);
+  std::vector<int> fixed;
+  for (int i = 0; i < system.num_dofs(); ++i) {
+    if (system.equations()[i] < 0) fixed.push_back(i);
+  }
+  Eigen::MatrixXd r(static_cast<Eigen::Index>(fixed.size()), 6);
+  for (std::size_t k = 0; k < fixed.size(); ++k) {
+    const int node = fixed[k] / 3, comp = fixed[k] % 3;
+    const Eigen::Vector3d x = (pts.col(node) - centre) / size;
+    for (int m = 0; m < 3; ++m) {
+      r(static_cast<Eigen::Index>(k), m) = comp == m ? 1.0 : 0.0;
+      const Eigen::Vector3d rot = Eigen::Vector3d::Unit(m).cross(x);
+      r(static_cast<Eigen::Index>(k), 3 + m) = rot(comp);
+    }
+  }
+  std::string motion;
+  if (fixed.empty()) {
+    motion = "every rigid-body motion";
+  } else {
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(r, Eigen::ComputeFullV);
+    const auto& sv = svd.singularValues();
+    const Eigen::Index rank = (sv.array() > 1e-8 * std::max(sv(0), 1e-300)).count();
+    if (rank >= 6) return;
+    const Eigen::VectorXd v = svd.matrixV().col(5);
+    const char* names[6] = {"translation along x", "translation along y", "translation along z",
+                            "rotation about x",    "rotation about y",    "rotation about z"};
+    for (int m = 0; m < 6; ++m) {
+      if (std::abs(v(m)) > 0.3)
+        motion += (motion.empty() ? "" : " combined with ") + std::string(names[m]);
+    }
+  }
+  throw Error("the constraints leave the body free to move rigidly (" + motion +
+                  "), so the static problem has no "
+                  "unique solution",
+              where,
+              "constrain that motion, e.g. fix the component on a node set or add symmetry planes");
+}
+
 }  // namespace
 
 struct SolidCase::Output {
@@ -575,6 +621,8 @@ SolidCase::SolidCase(const config::Node& solid, const std::filesystem::path& cas
     throw Error("every degree of freedom is constrained", solid.where("constraints"),
                 "release some components");
   }
+  if (analysis_type_ == "static")
+    check_rigid_body_modes(model, *system_, solid.where("constraints"));
   state_.resize(model);
   if (dynamic) {
     const auto& v0 = analysis.string_list("initial_velocity");
@@ -717,14 +765,26 @@ void SolidCase::record(const SolidState& state, const StepInfo& info, bool force
                                  static_cast<double>(r.iterations), static_cast<double>(r.cutbacks),
                                  r.relative_residual, r.strain_energy, r.kinetic_energy,
                                  r.external_work});
-  bool reported = force_vtu;
+  bool reported = force_vtu || info.step == 0;
   for (double m : report_at_) reported = reported || std::abs(m - state.time) < 1e-12;
   const bool interval = vtu_interval_ > 0 && info.step % vtu_interval_ == 0;
-  if (output_->pvd && (reported || interval)) {
-    const auto file = output_->folder / fmt::format("solid_{:06d}.vtu", output_->vtu_count++);
-    io::write_vtu(file, field_grid(*model_, state));
-    output_->pvd->add(state.time, file);
+  if (reported || interval) {
+    write_fields(state, info);
+  } else {
+    pending_ = std::make_unique<SolidState>(state);
+    pending_info_ = info;
   }
+}
+
+void SolidCase::write_fields(const SolidState& state, const StepInfo& info) {
+  pending_.reset();
+  if (!output_ || !output_->pvd) return;
+  // The .pvd time axis must increase: under displacement control the load factor
+  // may fall past a limit point, so the controlled fraction is used there.
+  const double t = controlled_ ? info.control_fraction : state.time;
+  const auto file = output_->folder / fmt::format("solid_{:06d}.vtu", output_->vtu_count++);
+  io::write_vtu(file, field_grid(*model_, state));
+  output_->pvd->add(t, file);
 }
 
 void SolidCase::run() {
@@ -791,6 +851,7 @@ void SolidCase::run() {
         }
       }
       s.control = dc;
+      controlled_ = true;
     }
     ok = run_static(*system_, state_, s, newton, callback, &failure);
   } else if (analysis_type_ == "dynamic") {
@@ -803,15 +864,6 @@ void SolidCase::run() {
     s.dt = analysis.real("time_step");
     s.end_time = analysis.real("end_time");
     s.max_cutbacks = static_cast<int>(analysis.integer("max_cutbacks"));
-    StepInfo initial;
-    initial.time = state_.time;
-    {
-      AssembledForces f;
-      system_->assemble(state_, state_.time, false, f);
-      initial.strain_energy = f.strain_energy;
-      initial.kinetic_energy = 0.5 * state_.v.dot(system_->mass_times(state_.v));
-    }
-    record(state_, initial, true);
     ok = run_dynamic(*system_, state_, s, newton, callback, &failure);
   } else {
     std::vector<Eigen::VectorXd> modes;
@@ -841,6 +893,11 @@ void SolidCase::run() {
         }
       }
     }
+  }
+  // The last step is always written, whatever the interval.
+  if (pending_) {
+    const std::unique_ptr<SolidState> last = std::move(pending_);
+    write_fields(*last, pending_info_);
   }
   if (output_) {
     output_->probes_csv->close();

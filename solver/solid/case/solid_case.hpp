@@ -70,6 +70,7 @@ class SolidCase {
  private:
   struct Output;
   void record(const SolidState& state, const StepInfo& info, bool force_vtu);
+  void write_fields(const SolidState& state, const StepInfo& info);
   Eigen::VectorXd reactions(const SolidState& state, double t) const;
 
   config::Node node_;
@@ -87,6 +88,9 @@ class SolidCase {
   std::vector<std::string> probe_sets_;
   int vtu_interval_ = 1;
   std::vector<double> report_at_;
+  bool controlled_ = false;              ///< displacement control: pvd time = controlled fraction
+  std::unique_ptr<SolidState> pending_;  ///< last state not yet written as fields
+  StepInfo pending_info_;
 };
 
 }  // namespace valvesim::solid
