@@ -55,7 +55,7 @@ std::string field_comment(const Field& field) {
   return detail::join(parts) + ": " + field.help;
 }
 
-std::string placeholder(const Field& field) {
+std::string value_text(const Field& field) {
   switch (field.presence) {
     case Presence::is_required:
       return "<required>";
@@ -97,7 +97,7 @@ void describe_field(YamlLines& out, const Field& field, int indent, int column) 
       return;
     }
     default:
-      out.add(indent, field.key + ": " + placeholder(field), comment, column);
+      out.add(indent, field.key + ": " + value_text(field), comment, column);
       return;
   }
 }

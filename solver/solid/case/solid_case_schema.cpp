@@ -80,13 +80,24 @@ Schema mesh_schema() {
   return m;
 }
 
-Schema node_set_schema() {
+// Geometric regions shared by node and face set selections.
+Schema box_schema() {
   Schema box;
   box.real_vector("min", config::required, 3, "m", "lower corner")
       .real_vector("max", config::required, 3, "m", "upper corner");
+  return box;
+}
+
+Schema plane_schema() {
   Schema plane;
   plane.real_vector("point", config::required, 3, "m", "a point on the plane")
       .real_vector("normal", config::required, 3, "", "plane normal");
+  return plane;
+}
+
+Schema node_set_schema() {
+  const Schema box = box_schema();
+  const Schema plane = plane_schema();
   Schema cylinder;
   cylinder.real_vector("axis_point", std::vector<double>{0, 0, 0}, 3, "m", "a point on the axis")
       .real_vector("axis_direction", std::vector<double>{0, 0, 1}, 3, "", "axis direction")
@@ -113,12 +124,8 @@ Schema node_set_schema() {
 }
 
 Schema face_set_schema() {
-  Schema box;
-  box.real_vector("min", config::required, 3, "m", "lower corner")
-      .real_vector("max", config::required, 3, "m", "upper corner");
-  Schema plane;
-  plane.real_vector("point", config::required, 3, "m", "a point on the plane")
-      .real_vector("normal", config::required, 3, "", "plane normal");
+  const Schema box = box_schema();
+  const Schema plane = plane_schema();
   Schema s;
   s.string("name", config::required, "set name used by loads")
       .real("tolerance", 1e-9, "m", "distance tolerance", Range::non_negative())
