@@ -77,6 +77,19 @@ bool newton_solve(SolidSystem& system, SolidState& state, const NewtonSettings& 
   return false;
 }
 
+// Newton on one increment; a non-admissible state or non-convergence becomes a
+// reason for the caller's cut-back instead of an exception.
+bool try_newton(SolidSystem& system, SolidState& state, const NewtonSettings& s,
+                const Assembler& assemble, StepInfo& info, std::string& reason) {
+  try {
+    if (newton_solve(system, state, s, assemble, info)) return true;
+    reason = "Newton did not converge in " + std::to_string(s.max_iterations) + " iterations";
+  } catch (const NonPhysicalState& e) {
+    reason = e.what();
+  }
+  return false;
+}
+
 }  // namespace
 
 namespace {
@@ -238,15 +251,7 @@ bool run_static(SolidSystem& system, SolidState& state, const StaticSettings& se
     for (;;) {
       state.time = target;
       system.apply_constraints(state, target);
-      try {
-        ok = newton_solve(system, state, newton, assemble, info);
-        if (!ok)
-          reason =
-              "Newton did not converge in " + std::to_string(newton.max_iterations) + " iterations";
-      } catch (const NonPhysicalState& e) {
-        ok = false;
-        reason = e.what();
-      }
+      ok = try_newton(system, state, newton, assemble, info, reason);
       if (ok) break;
       if (++cutbacks > settings.max_cutbacks) break;
       state = saved;
@@ -376,15 +381,7 @@ bool run_dynamic(SolidSystem& system, SolidState& state, const DynamicSettings& 
       info.step = step + 1;
       info.time = t1;
       info.increment = h;
-      try {
-        ok = newton_solve(system, state, newton, assemble, info);
-        if (!ok)
-          reason =
-              "Newton did not converge in " + std::to_string(newton.max_iterations) + " iterations";
-      } catch (const NonPhysicalState& e) {
-        ok = false;
-        reason = e.what();
-      }
+      ok = try_newton(system, state, newton, assemble, info, reason);
       if (ok) break;
       if (++cutbacks > settings.max_cutbacks) break;
       h *= 0.5;
