@@ -60,8 +60,9 @@ struct NaturalStrain {
   Matrix624 b;      // d strain / d u
 };
 
+/// only_row >= 0: compute just that Voigt component (ANS sampling points need one).
 void natural_strain(const Matrix38& X, const Matrix38& u, bool nonlinear, const Eigen::Vector3d& xi,
-                    NaturalStrain& p) {
+                    NaturalStrain& p, int only_row = -1) {
   shape_derivatives(xi, p.dn);
   const Eigen::Matrix3d G = X * p.dn;
   const Eigen::Matrix3d du = u * p.dn;
@@ -72,13 +73,14 @@ void natural_strain(const Matrix38& X, const Matrix38& u, bool nonlinear, const 
   if (nonlinear) quad = du.transpose() * du;
   Eigen::Matrix3d bvec = G;  // vectors multiplying the variation
   if (nonlinear) bvec += du;
-  for (int a = 0; a < 6; ++a) {
+  const int first = only_row >= 0 ? only_row : 0, last = only_row >= 0 ? only_row + 1 : 6;
+  for (int a = first; a < last; ++a) {
     const int i = kVoigtPairs[a][0], j = kVoigtPairs[a][1];
     const double e = gram(i, j) + gram(j, i) + quad(i, j);
     p.strain(a) = (i == j) ? 0.5 * e : e;
   }
   for (int node = 0; node < 8; ++node) {
-    for (int a = 0; a < 6; ++a) {
+    for (int a = first; a < last; ++a) {
       const int i = kVoigtPairs[a][0], j = kVoigtPairs[a][1];
       Eigen::Vector3d row;
       if (i == j) {
@@ -158,14 +160,14 @@ struct Kernel {
     if (shell) {
       for (int c = 0; c < 4; ++c) {
         natural_strain(X, u, nonlinear, Eigen::Vector3d(kCornerXi[c][0], kCornerXi[c][1], 0),
-                       ans.thickness[c]);
+                       ans.thickness[c], 2);
       }
       for (int level = 0; level < 2; ++level) {
         const double z = level == 0 ? -kGauss : kGauss;
-        natural_strain(X, u, nonlinear, Eigen::Vector3d(0, -1, z), ans.shear[level][0]);
-        natural_strain(X, u, nonlinear, Eigen::Vector3d(0, 1, z), ans.shear[level][1]);
-        natural_strain(X, u, nonlinear, Eigen::Vector3d(-1, 0, z), ans.shear[level][2]);
-        natural_strain(X, u, nonlinear, Eigen::Vector3d(1, 0, z), ans.shear[level][3]);
+        natural_strain(X, u, nonlinear, Eigen::Vector3d(0, -1, z), ans.shear[level][0], 4);
+        natural_strain(X, u, nonlinear, Eigen::Vector3d(0, 1, z), ans.shear[level][1], 4);
+        natural_strain(X, u, nonlinear, Eigen::Vector3d(-1, 0, z), ans.shear[level][2], 5);
+        natural_strain(X, u, nonlinear, Eigen::Vector3d(1, 0, z), ans.shear[level][3], 5);
       }
     }
   }
