@@ -120,10 +120,12 @@ void SolidSystem::build_pattern() {
   std::vector<Eigen::Triplet<double>> mtrip;
   mtrip.reserve(ne * 192);
   mass_free_values_.assign(k_.nonZeros(), 0.0);
+  element_mass_rows_.assign(ne, Eigen::Matrix<double, 8, 1>::Zero());
   for (std::size_t e = 0; e < ne; ++e) {
     const double rho = model_.elements[e].material->density();
     if (rho == 0) continue;
     const auto m = element_mass(coordinates_[e], rho);
+    element_mass_rows_[e] = m.rowwise().sum();
     const auto& hex = mesh.hexes[e];
     for (int a = 0; a < 8; ++a) {
       for (int b = 0; b < 8; ++b) {
@@ -317,11 +319,9 @@ void SolidSystem::assemble(const SolidState& state, double t, bool with_tangent,
     const double amp = bf.amplitude(t);
     if (amp == 0) continue;
     auto add_cell = [&](std::size_t e) {
-      const double rho = model_.elements[e].material->density();
-      const auto m = element_mass(coordinates_[e], rho);
       const auto& hex = mesh.hexes[e];
       for (int a = 0; a < 8; ++a)
-        out.external.segment<3>(3 * hex[a]) += (amp * m.row(a).sum()) * bf.acceleration;
+        out.external.segment<3>(3 * hex[a]) += (amp * element_mass_rows_[e](a)) * bf.acceleration;
     };
     if (bf.cells.empty()) {
       for (std::size_t e = 0; e < mesh.num_cells(); ++e) add_cell(e);

@@ -86,6 +86,7 @@ class SolidSystem {
   std::vector<std::int32_t> value_index_;  // per element 24x24 -> index into k_ values, -1
   std::vector<double> mass_free_values_;   // consistent mass in k_'s pattern
   Eigen::SparseMatrix<double> mass_full_;
+  std::vector<Eigen::Matrix<double, 8, 1>> element_mass_rows_;  // int N_I rho0 dV per element node
   std::vector<EasVector> eas_kaa_inv_h_;  // per element, from the last assembly
   std::vector<Eigen::Matrix<double, kMaxEasModes, 24>> eas_kaa_inv_kau_;
   std::vector<EasVector> eas_alpha0_;
