@@ -28,23 +28,27 @@ std::filesystem::path make_temp_name(const std::filesystem::path& target) {
 
 }  // namespace
 
-AtomicFile::AtomicFile(std::filesystem::path target) : target_(std::move(target)) {
-  if (target_.empty() || !target_.has_filename()) {
-    throw Error("output path '" + target_.string() + "' does not name a file",
-                detail::file_context(target_), "give a file name, not a folder");
-  }
-  const std::filesystem::path folder = target_.parent_path();
+void create_parent_folder(const std::filesystem::path& path) {
+  const std::filesystem::path folder = path.parent_path();
   if (!folder.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(folder, ec);
     if (ec || !std::filesystem::is_directory(folder)) {
       const std::string why = ec ? ec.message() : std::strerror(ENOTDIR);
       throw Error("cannot create output folder '" + folder.string() + "': " + why,
-                  detail::file_context(target_),
+                  detail::file_context(path),
                   "check that the path is not under a regular file and that you have write "
                   "permission there");
     }
   }
+}
+
+AtomicFile::AtomicFile(std::filesystem::path target) : target_(std::move(target)) {
+  if (target_.empty() || !target_.has_filename()) {
+    throw Error("output path '" + target_.string() + "' does not name a file",
+                detail::file_context(target_), "give a file name, not a folder");
+  }
+  create_parent_folder(target_);
   temp_ = make_temp_name(target_);
 }
 

@@ -51,6 +51,10 @@ class AtomicFile {
 
 /// Writes `content` to `path` atomically (temporary file + rename).
 /// @throws valvesim::Error naming the path, the OS error and a fix.
+/// Creates the folder that will hold `path` (and its parents); Error naming the path
+/// and the OS reason when that is impossible.
+void create_parent_folder(const std::filesystem::path& path);
+
 void write_text_atomic(const std::filesystem::path& path, const std::string& content);
 
 }  // namespace valvesim::io

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "common/core/error.hpp"
+#include "common/io/atomic_file.hpp"
 #include "common/io/file_context.hpp"
 
 namespace valvesim::io {
@@ -47,18 +48,7 @@ CsvWriter::CsvWriter(std::filesystem::path path, std::vector<std::string> column
   }
   partial_ = path_;
   partial_ += ".partial";
-  const std::filesystem::path folder = path_.parent_path();
-  if (!folder.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(folder, ec);
-    if (ec || !std::filesystem::is_directory(folder)) {
-      const std::string why = ec ? ec.message() : std::strerror(ENOTDIR);
-      throw Error("cannot create output folder '" + folder.string() + "': " + why,
-                  detail::file_context(path_),
-                  "check that the path is not under a regular file and that you have write "
-                  "permission there");
-    }
-  }
+  create_parent_folder(path_);
   file_ = std::fopen(partial_.c_str(), "wb");
   if (file_ == nullptr) {
     const int err = errno;
