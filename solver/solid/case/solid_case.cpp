@@ -26,11 +26,6 @@ namespace {
 
 Eigen::Vector3d vec3(const std::vector<double>& v) { return Eigen::Vector3d(v[0], v[1], v[2]); }
 
-const std::vector<std::string> kFungMonomials = {
-    "E11E11", "E22E22", "E33E33", "E12E12", "E13E13", "E23E23", "E11E22",
-    "E11E33", "E22E33", "E11E12", "E22E12", "E33E12", "E11E13", "E22E13",
-    "E33E13", "E12E13", "E11E23", "E22E23", "E33E23", "E12E23", "E13E23"};
-
 int tensor_slot(const std::string& comp) {
   static const std::map<std::string, int> slots = {{"11", 0}, {"22", 1}, {"33", 2},
                                                    {"12", 3}, {"13", 4}, {"23", 5}};
@@ -286,7 +281,7 @@ std::unique_ptr<Material> build_material(const config::Node& m) {
   p.bulk_modulus = m.real("bulk_modulus");
   p.density = rho;
   p.a.setZero();
-  for (const auto& mono : kFungMonomials) {
+  for (const auto& mono : fung_monomials()) {
     const double q = m.real(mono);
     const int a = tensor_slot(mono.substr(1, 2));
     const int b = tensor_slot(mono.substr(4, 2));
@@ -727,16 +722,11 @@ io::UnstructuredGrid field_grid(const SolidModel& model, const SolidState& state
 }  // namespace
 
 void SolidCase::record(const SolidState& state, const StepInfo& info, bool force_vtu) {
-  StepRecord r;
-  r.step = info.step;
-  r.time = info.time;
-  r.iterations = info.iterations;
-  r.cutbacks = info.cutbacks;
-  r.relative_residual = info.history.empty() ? 0.0 : info.history.back().relative_residual;
-  r.strain_energy = info.strain_energy;
-  r.kinetic_energy = info.kinetic_energy;
-  r.external_work = info.external_work;
-  steps_.push_back(r);
+  // Keep the step summary with only its final iteration.
+  StepInfo r = info;
+  if (r.history.size() > 1) r.history.erase(r.history.begin(), r.history.end() - 1);
+  const double relative_residual = r.history.empty() ? 0.0 : r.history.back().relative_residual;
+  steps_.push_back(std::move(r));
   Eigen::VectorXd react;
   std::vector<double> row = {state.time};
   for (std::size_t i = 0; i < probes_.size(); ++i) {
@@ -761,10 +751,10 @@ void SolidCase::record(const SolidState& state, const StepInfo& info, bool force
   }
   if (!output_) return;
   output_->probes_csv->row(row);
-  output_->convergence_csv->row({static_cast<double>(r.step), r.time,
-                                 static_cast<double>(r.iterations), static_cast<double>(r.cutbacks),
-                                 r.relative_residual, r.strain_energy, r.kinetic_energy,
-                                 r.external_work});
+  output_->convergence_csv->row({static_cast<double>(info.step), info.time,
+                                 static_cast<double>(info.iterations),
+                                 static_cast<double>(info.cutbacks), relative_residual,
+                                 info.strain_energy, info.kinetic_energy, info.external_work});
   bool reported = force_vtu || info.step == 0;
   for (double m : report_at_) reported = reported || std::abs(m - state.time) < 1e-12;
   const bool interval = vtu_interval_ > 0 && info.step % vtu_interval_ == 0;

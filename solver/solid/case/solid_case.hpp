@@ -16,6 +16,10 @@
 
 namespace valvesim::solid {
 
+/// The Fung-law keys E11E11 ... E13E23 (monomials of the tensor strain components
+/// in the material frame), in the order the schema declares them.
+const std::vector<std::string>& fung_monomials();
+
 /// Schema of the `solid:` section.
 config::Schema solid_case_schema();
 /// Schema of a whole solid case file: `title` and `solid`.
@@ -27,17 +31,6 @@ struct ProbeHistory {
   std::vector<double> time;
   std::vector<Eigen::Vector3d>
       value;  ///< mean over the set (displacement, position) or sum (reaction)
-};
-
-struct StepRecord {
-  int step = 0;
-  double time = 0;
-  int iterations = 0;
-  int cutbacks = 0;
-  double relative_residual = 0;
-  double strain_energy = 0;
-  double kinetic_energy = 0;
-  double external_work = 0;
 };
 
 struct SolidRunOptions {
@@ -60,7 +53,8 @@ class SolidCase {
   const SolidModel& model() const { return *model_; }
   const SolidState& state() const { return state_; }
   const std::vector<ProbeHistory>& probes() const { return probes_; }
-  const std::vector<StepRecord>& steps() const { return steps_; }
+  /// Converged steps (each with only its final Newton iteration in history).
+  const std::vector<StepInfo>& steps() const { return steps_; }
   const std::vector<double>& frequencies() const { return frequencies_; }
   const std::filesystem::path& output_folder() const { return output_folder_; }
   const std::string& analysis_type() const { return analysis_type_; }
@@ -81,7 +75,7 @@ class SolidCase {
   SolidState state_;
   std::string analysis_type_;
   std::vector<ProbeHistory> probes_;
-  std::vector<StepRecord> steps_;
+  std::vector<StepInfo> steps_;
   std::vector<double> frequencies_;
   std::filesystem::path output_folder_;
   std::unique_ptr<Output> output_;

@@ -10,11 +10,6 @@ namespace {
 using config::Range;
 using config::Schema;
 
-const std::vector<std::string> kFungMonomials = {
-    "E11E11", "E22E22", "E33E33", "E12E12", "E13E13", "E23E23", "E11E22",
-    "E11E33", "E22E33", "E11E12", "E22E12", "E33E12", "E11E13", "E22E13",
-    "E33E13", "E12E13", "E11E23", "E22E23", "E33E23", "E12E23", "E13E23"};
-
 Schema mesh_schema() {
   Schema plate;
   plate.real("length_x", config::required, "m", "plate length along x", Range::positive())
@@ -148,7 +143,7 @@ Schema material_schema() {
           "kappa of the volumetric term kappa/4 (J^2 - 1 - 2 ln J); > 0 keeps near-incompressible "
           "tissue stable",
           Range::non_negative());
-  for (const auto& mono : kFungMonomials) {
+  for (const auto& mono : fung_monomials()) {
     fung.real(mono, 0.0, "",
               "coefficient of " + mono.substr(0, 3) + " " + mono.substr(3) +
                   " in Q (tensor strain components in the material frame: 1 fibre, 2 cross-fibre, "
@@ -314,6 +309,14 @@ Schema output_schema() {
 }
 
 }  // namespace
+
+const std::vector<std::string>& fung_monomials() {
+  static const std::vector<std::string> monomials = {
+      "E11E11", "E22E22", "E33E33", "E12E12", "E13E13", "E23E23", "E11E22",
+      "E11E33", "E22E33", "E11E12", "E22E12", "E33E12", "E11E13", "E22E13",
+      "E33E13", "E12E13", "E11E23", "E22E23", "E33E23", "E12E23", "E13E23"};
+  return monomials;
+}
 
 config::Schema solid_case_schema() {
   Schema s;
