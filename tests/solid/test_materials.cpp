@@ -15,39 +15,43 @@ Vector6d sample_strain() {
   return e;
 }
 
+// Central difference of the material response along each strain component:
+// column b of the result is (pick(E + h e_b) - pick(E - h e_b)) / 2h.
+template <class Pick>
+Eigen::MatrixXd central_difference(const Material& m, const Vector6d& e, Pick pick) {
+  const double h = 1e-6;
+  Eigen::MatrixXd fd;
+  for (int b = 0; b < 6; ++b) {
+    MaterialResponse rp, rm;
+    Vector6d ep = e, em = e;
+    ep(b) += h;
+    em(b) -= h;
+    m.evaluate(ep, rp, false);
+    m.evaluate(em, rm, false);
+    const Eigen::VectorXd d = (pick(rp) - pick(rm)) / (2 * h);
+    if (b == 0) fd.resize(d.size(), 6);
+    fd.col(b) = d;
+  }
+  return fd;
+}
+
 // Max relative error of C against FD of S, normalised by max |C|.
 double tangent_error(const Material& m, const Vector6d& e) {
   MaterialResponse r0;
   m.evaluate(e, r0, true);
-  Matrix6d fd;
-  const double h = 1e-6;
-  for (int b = 0; b < 6; ++b) {
-    MaterialResponse rp, rm;
-    Vector6d ep = e, em = e;
-    ep(b) += h;
-    em(b) -= h;
-    m.evaluate(ep, rp, false);
-    m.evaluate(em, rm, false);
-    fd.col(b) = (rp.stress - rm.stress) / (2 * h);
-  }
+  const Eigen::MatrixXd fd =
+      central_difference(m, e, [](const MaterialResponse& r) { return Eigen::VectorXd(r.stress); });
   return (fd - r0.tangent).cwiseAbs().maxCoeff() / r0.tangent.cwiseAbs().maxCoeff();
 }
 
+// Max relative error of S against FD of W, normalised by max |S|.
 double stress_error(const Material& m, const Vector6d& e) {
   MaterialResponse r0;
   m.evaluate(e, r0, false);
-  Vector6d fd;
-  const double h = 1e-6;
-  for (int b = 0; b < 6; ++b) {
-    MaterialResponse rp, rm;
-    Vector6d ep = e, em = e;
-    ep(b) += h;
-    em(b) -= h;
-    m.evaluate(ep, rp, false);
-    m.evaluate(em, rm, false);
-    fd(b) = (rp.energy - rm.energy) / (2 * h);
-  }
-  return (fd - r0.stress).cwiseAbs().maxCoeff() / r0.stress.cwiseAbs().maxCoeff();
+  const Eigen::MatrixXd fd = central_difference(
+      m, e, [](const MaterialResponse& r) { return Eigen::VectorXd::Constant(1, r.energy); });
+  return (fd.row(0).transpose() - r0.stress).cwiseAbs().maxCoeff() /
+         r0.stress.cwiseAbs().maxCoeff();
 }
 
 FungParameters fung_parameters() {
