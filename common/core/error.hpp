@@ -7,6 +7,7 @@
 //    Fix: choose a Poisson's ratio below 0.5."
 // Internal invariants use assert(); input checks always throw Error, also in
 // release builds.
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 
@@ -18,6 +19,17 @@ struct ErrorContext {
   std::string field;  ///< dotted key path or column name (may be empty)
   std::string value;  ///< the offending value as the user wrote it (may be empty)
 };
+
+/// Context for a problem found in one file (optionally at a field and a 1-based line).
+inline ErrorContext file_context(const std::filesystem::path& file, const std::string& field = {},
+                                 const std::string& value = {}, int line = 0) {
+  ErrorContext where;
+  where.file = file.string();
+  where.line = line;
+  where.field = field;
+  where.value = value;
+  return where;
+}
 
 class Error : public std::runtime_error {
  public:

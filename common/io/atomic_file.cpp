@@ -10,7 +10,6 @@
 #include <utility>
 
 #include "common/core/error.hpp"
-#include "common/io/file_context.hpp"
 
 namespace valvesim::io {
 namespace {
@@ -36,7 +35,7 @@ void create_parent_folder(const std::filesystem::path& path) {
     if (ec || !std::filesystem::is_directory(folder)) {
       const std::string why = ec ? ec.message() : std::strerror(ENOTDIR);
       throw Error("cannot create output folder '" + folder.string() + "': " + why,
-                  detail::file_context(path),
+                  file_context(path),
                   "check that the path is not under a regular file and that you have write "
                   "permission there");
     }
@@ -46,7 +45,7 @@ void create_parent_folder(const std::filesystem::path& path) {
 AtomicFile::AtomicFile(std::filesystem::path target) : target_(std::move(target)) {
   if (target_.empty() || !target_.has_filename()) {
     throw Error("output path '" + target_.string() + "' does not name a file",
-                detail::file_context(target_), "give a file name, not a folder");
+                file_context(target_), "give a file name, not a folder");
   }
   create_parent_folder(target_);
   temp_ = make_temp_name(target_);
@@ -82,7 +81,7 @@ void AtomicFile::commit() {
     const int err = errno;
     throw Error("cannot rename the temporary file '" + temp_.string() +
                     "' onto this file: " + std::strerror(err),
-                detail::file_context(target_), kSpaceFix);
+                file_context(target_), kSpaceFix);
   }
   committed_ = true;
 }
@@ -99,7 +98,7 @@ void write_text_atomic(const std::filesystem::path& path, const std::string& con
   if (out == nullptr) {
     const int err = errno;
     throw Error("cannot create file '" + file.temp_path().string() + "': " + std::strerror(err),
-                detail::file_context(path), kSpaceFix);
+                file_context(path), kSpaceFix);
   }
   const std::size_t written = std::fwrite(content.data(), 1, content.size(), out);
   const int write_err = written == content.size() ? 0 : errno;
@@ -109,7 +108,7 @@ void write_text_atomic(const std::filesystem::path& path, const std::string& con
     const int err = write_err != 0 ? write_err : close_err;
     throw Error("cannot write file '" + file.temp_path().string() +
                     "': " + std::strerror(err != 0 ? err : EIO),
-                detail::file_context(path), kSpaceFix);
+                file_context(path), kSpaceFix);
   }
   file.commit();
 }

@@ -12,7 +12,6 @@
 
 #include "common/core/error.hpp"
 #include "common/io/atomic_file.hpp"
-#include "common/io/file_context.hpp"
 
 namespace valvesim::io {
 namespace {
@@ -53,7 +52,7 @@ CsvWriter::CsvWriter(std::filesystem::path path, std::vector<std::string> column
   if (file_ == nullptr) {
     const int err = errno;
     throw Error("cannot create '" + partial_.string() + "': " + std::strerror(err),
-                detail::file_context(path_), kWriteFix);
+                file_context(path_), kWriteFix);
   }
   std::string header;
   for (std::size_t i = 0; i < columns_.size(); ++i) {
@@ -66,7 +65,7 @@ CsvWriter::CsvWriter(std::filesystem::path path, std::vector<std::string> column
     std::fclose(file_);
     file_ = nullptr;
     throw Error("cannot write '" + partial_.string() + "': " + std::strerror(err),
-                detail::file_context(path_), kWriteFix);
+                file_context(path_), kWriteFix);
   }
 }
 
@@ -113,7 +112,7 @@ void CsvWriter::row(const std::vector<double>& values) {
     const int err = errno;
     throw Error("cannot write row " + std::to_string(rows_ + 1) + " to '" + partial_.string() +
                     "': " + std::strerror(err),
-                detail::file_context(path_), kWriteFix);
+                file_context(path_), kWriteFix);
   }
   ++rows_;
 }
@@ -125,13 +124,13 @@ void CsvWriter::close() {
     const int err = errno;
     throw Error("cannot finish writing '" + partial_.string() + "': " + std::strerror(err) +
                     "; the rows written so far are in that file",
-                detail::file_context(path_), kWriteFix);
+                file_context(path_), kWriteFix);
   }
   if (std::rename(partial_.c_str(), path_.c_str()) != 0) {
     const int err = errno;
     throw Error("cannot rename '" + partial_.string() + "' onto this file: " + std::strerror(err) +
                     "; the table is complete in the .partial file",
-                detail::file_context(path_), kWriteFix);
+                file_context(path_), kWriteFix);
   }
 }
 

@@ -9,7 +9,6 @@
 
 #include "common/core/error.hpp"
 #include "common/io/atomic_file.hpp"
-#include "common/io/file_context.hpp"
 
 namespace valvesim::io {
 namespace {
@@ -95,7 +94,7 @@ struct Hdf5File::Impl {
 
   [[noreturn]] void fail(const std::string& object, const std::string& problem,
                          const char* fix = kCorruptFix) const {
-    throw Error(problem, detail::file_context(path, object), fix);
+    throw Error(problem, file_context(path, object), fix);
   }
   [[noreturn]] void fail_hdf5(const std::string& object, const std::string& action,
                               const char* fix = kCorruptFix) const {
@@ -252,7 +251,7 @@ Hdf5File Hdf5File::create(const std::filesystem::path& path) {
     const std::string reason = hdf5_reason();
     throw Error(
         "cannot create HDF5 file '" + impl->temp->temp_path().string() + "' (" + reason + ")",
-        detail::file_context(path), kWriteFix);
+        file_context(path), kWriteFix);
   }
   impl->writable = true;
   return Hdf5File(std::move(impl));
@@ -262,19 +261,18 @@ Hdf5File Hdf5File::open_read(const std::filesystem::path& path) {
   silence_hdf5();
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
-    throw Error("HDF5 file not found", detail::file_context(path),
+    throw Error("HDF5 file not found", file_context(path),
                 "check the path, or run the stage that writes this file first");
   }
   if (!std::filesystem::is_regular_file(path, ec)) {
-    throw Error("not a regular file", detail::file_context(path), "give the path of an .h5 file");
+    throw Error("not a regular file", file_context(path), "give the path of an .h5 file");
   }
   auto impl = std::make_unique<Impl>();
   impl->path = path;
   impl->file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (impl->file < 0) {
     const std::string reason = hdf5_reason();
-    throw Error("cannot open as an HDF5 file (" + reason + ")", detail::file_context(path),
-                kCorruptFix);
+    throw Error("cannot open as an HDF5 file (" + reason + ")", file_context(path), kCorruptFix);
   }
   return Hdf5File(std::move(impl));
 }
@@ -288,7 +286,7 @@ Hdf5File::Impl& Hdf5File::impl() const {
 Hdf5File::Impl& Hdf5File::writable_impl() const {
   Impl& i = impl();
   if (!i.writable) {
-    throw Error("file was opened for reading only", detail::file_context(i.path),
+    throw Error("file was opened for reading only", file_context(i.path),
                 "create the file with Hdf5File::create to write it");
   }
   return i;
@@ -315,7 +313,7 @@ void Hdf5File::close() {
   if (H5Fclose(file) < 0) {
     const std::string reason = hdf5_reason();
     throw Error("HDF5 could not close the file (" + reason + "); nothing was kept",
-                detail::file_context(i.path), kWriteFix);
+                file_context(i.path), kWriteFix);
   }
   if (i.temp) i.temp->commit();
 }

@@ -11,7 +11,6 @@
 
 #include "common/core/error.hpp"
 #include "common/io/atomic_file.hpp"
-#include "common/io/file_context.hpp"
 #include "common/io/xml_text.hpp"
 
 namespace valvesim::io {
@@ -27,15 +26,14 @@ std::filesystem::path absolute_normal(const std::filesystem::path& p) {
 std::vector<PvdWriter::Entry> parse_pvd(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
-    throw Error("time-series file not found", detail::file_context(path),
+    throw Error("time-series file not found", file_context(path),
                 "check the path, or start a new series instead of resuming one");
   }
   std::ifstream in(path, std::ios::binary);
   std::stringstream buffer;
   buffer << in.rdbuf();
   if (!in) {
-    throw Error("cannot read the file", detail::file_context(path),
-                "check the file's read permission");
+    throw Error("cannot read the file", file_context(path), "check the file's read permission");
   }
   const std::string text = buffer.str();
   const char* const fix =
@@ -43,8 +41,7 @@ std::vector<PvdWriter::Entry> parse_pvd(const std::filesystem::path& path) {
       "new series";
 
   const std::size_t root = text.find("<VTKFile");
-  if (root == std::string::npos)
-    throw Error("no <VTKFile> element", detail::file_context(path), fix);
+  if (root == std::string::npos) throw Error("no <VTKFile> element", file_context(path), fix);
   const std::size_t root_end = text.find('>', root);
   const auto root_attrs = detail::parse_xml_attributes(
       text.substr(root + 8, root_end == std::string::npos ? 0 : root_end - root - 8));
@@ -54,10 +51,10 @@ std::vector<PvdWriter::Entry> parse_pvd(const std::filesystem::path& path) {
   }
   if (!is_collection) {
     throw Error("<VTKFile> is not of type=\"Collection\"",
-                detail::file_context(path, {}, {}, line_of(text, root)), fix);
+                file_context(path, {}, {}, line_of(text, root)), fix);
   }
   if (text.find("</VTKFile>") == std::string::npos) {
-    throw Error("file ends before </VTKFile> (truncated)", detail::file_context(path), fix);
+    throw Error("file ends before </VTKFile> (truncated)", file_context(path), fix);
   }
 
   std::vector<PvdWriter::Entry> entries;
@@ -66,10 +63,10 @@ std::vector<PvdWriter::Entry> parse_pvd(const std::filesystem::path& path) {
     const int line = line_of(text, pos);
     const std::size_t end = text.find('>', pos);
     if (end == std::string::npos)
-      throw Error("unterminated <DataSet", detail::file_context(path, {}, {}, line), fix);
+      throw Error("unterminated <DataSet", file_context(path, {}, {}, line), fix);
     const auto parsed = detail::parse_xml_attributes(text.substr(pos + 8, end - pos - 8));
     if (!parsed)
-      throw Error("malformed <DataSet> attributes", detail::file_context(path, {}, {}, line), fix);
+      throw Error("malformed <DataSet> attributes", file_context(path, {}, {}, line), fix);
     const detail::XmlAttributes& attrs = *parsed;
     PvdWriter::Entry e;
     bool has_time = false;
@@ -80,8 +77,8 @@ std::vector<PvdWriter::Entry> parse_pvd(const std::filesystem::path& path) {
         e.time = std::strtod(v.c_str(), &parse_end);
         has_time = parse_end != v.c_str() && *parse_end == '\0' && std::isfinite(e.time);
         if (!has_time) {
-          throw Error("timestep is not a finite number",
-                      detail::file_context(path, "timestep", v, line), fix);
+          throw Error("timestep is not a finite number", file_context(path, "timestep", v, line),
+                      fix);
         }
       } else if (k == "part") {
         e.part = std::atoi(v.c_str());
@@ -92,7 +89,7 @@ std::vector<PvdWriter::Entry> parse_pvd(const std::filesystem::path& path) {
     }
     if (!has_time || !has_file) {
       throw Error("<DataSet> needs both timestep and file attributes",
-                  detail::file_context(path, {}, {}, line), fix);
+                  file_context(path, {}, {}, line), fix);
     }
     entries.push_back(std::move(e));
   }
@@ -110,7 +107,7 @@ PvdWriter::PvdWriter(std::filesystem::path pvd_path, std::vector<Entry> entries)
 
 PvdWriter PvdWriter::resume(const std::filesystem::path& pvd_path, double restart_time) {
   if (std::isnan(restart_time)) {
-    throw Error("restart time is NaN", detail::file_context(pvd_path),
+    throw Error("restart time is NaN", file_context(pvd_path),
                 "give the time the run restarts from");
   }
   std::vector<Entry> entries = parse_pvd(pvd_path);
@@ -120,20 +117,19 @@ PvdWriter PvdWriter::resume(const std::filesystem::path& pvd_path, double restar
 
 void PvdWriter::add(double time, const std::filesystem::path& dataset) {
   if (!std::isfinite(time)) {
-    throw Error("time step is not finite",
-                detail::file_context(path_, "timestep", fmt::format("{}", time)),
+    throw Error("time step is not finite", file_context(path_, "timestep", fmt::format("{}", time)),
                 "pass the simulation time of the dataset");
   }
   if (!entries_.empty() && !(time > entries_.back().time)) {
     throw Error(fmt::format("time {:.17g} is not after the last entry's time {:.17g}", time,
                             entries_.back().time),
-                detail::file_context(path_, "timestep", fmt::format("{:.17g}", time)),
+                file_context(path_, "timestep", fmt::format("{:.17g}", time)),
                 "add datasets in increasing time; when restarting, resume the series with the "
                 "restart time so later entries are dropped");
   }
   std::error_code ec;
   if (!std::filesystem::is_regular_file(dataset, ec)) {
-    throw Error("dataset '" + dataset.string() + "' does not exist", detail::file_context(path_),
+    throw Error("dataset '" + dataset.string() + "' does not exist", file_context(path_),
                 "write the dataset before adding it to the time series");
   }
   std::filesystem::path folder = absolute_normal(path_).parent_path();

@@ -23,7 +23,6 @@
 
 #include "common/core/error.hpp"
 #include "common/io/atomic_file.hpp"
-#include "common/io/file_context.hpp"
 #include "common/io/vtk_error_capture.hpp"
 
 namespace valvesim::io {
@@ -76,7 +75,7 @@ int expected_cell_size(int type) {
 
 [[noreturn]] void grid_error(const std::filesystem::path& path, const std::string& field,
                              const std::string& problem) {
-  throw Error(problem, detail::file_context(path, field), kGridFix);
+  throw Error(problem, file_context(path, field), kGridFix);
 }
 
 void validate_arrays(const std::vector<DataArray>& arrays, std::size_t count, const char* kind,
@@ -248,7 +247,7 @@ void write_vtu(const std::filesystem::path& path, const UnstructuredGrid& grid) 
   writer->SetHeaderTypeToUInt64();
   const int ok = writer->Write();
   if (ok != 1 || capture.has_errors() || writer->GetErrorCode() != 0) {
-    throw Error("VTK could not write the file (" + capture.text() + ")", detail::file_context(path),
+    throw Error("VTK could not write the file (" + capture.text() + ")", file_context(path),
                 "check that the folder is writable and the disk is not full");
   }
   file.commit();
@@ -257,17 +256,17 @@ void write_vtu(const std::filesystem::path& path, const UnstructuredGrid& grid) 
 UnstructuredGrid read_vtu(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
-    throw Error("file not found", detail::file_context(path),
+    throw Error("file not found", file_context(path),
                 "check the path, or run the stage that writes this file first");
   }
   if (!std::filesystem::is_regular_file(path, ec)) {
-    throw Error("not a regular file", detail::file_context(path), "give the path of a .vtu file");
+    throw Error("not a regular file", file_context(path), "give the path of a .vtu file");
   }
   detail::VtkErrorCapture capture;
   vtkNew<vtkXMLUnstructuredGridReader> reader;
   capture.watch_xml_reader(reader);
   if (reader->CanReadFile(path.c_str()) == 0) {
-    throw Error("not a VTK XML unstructured grid (.vtu) file", detail::file_context(path),
+    throw Error("not a VTK XML unstructured grid (.vtu) file", file_context(path),
                 "give a .vtu file written by valvesim or ParaView; the file may be truncated or "
                 "of another VTK type");
   }
@@ -275,7 +274,7 @@ UnstructuredGrid read_vtu(const std::filesystem::path& path) {
   reader->Update();
   vtkUnstructuredGrid* ug = reader->GetOutput();
   if (capture.has_errors() || reader->GetErrorCode() != 0 || ug == nullptr) {
-    throw Error("cannot read the .vtu file (" + capture.text() + ")", detail::file_context(path),
+    throw Error("cannot read the .vtu file (" + capture.text() + ")", file_context(path),
                 "the file is corrupt or truncated; write it again");
   }
 

@@ -14,7 +14,6 @@
 
 #include "common/core/error.hpp"
 #include "common/io/atomic_file.hpp"
-#include "common/io/file_context.hpp"
 #include "common/io/xml_text.hpp"
 
 namespace valvesim::io {
@@ -88,7 +87,7 @@ void append_step_xml(std::string& xml, std::size_t index, const XdmfStep& step) 
 [[noreturn]] void step_error(const std::filesystem::path& file, int line,
                              const std::string& problem, const std::string& field,
                              const std::string& value, const std::string& fix) {
-  throw Error(problem, detail::file_context(file, field, value, line), fix);
+  throw Error(problem, file_context(file, field, value, line), fix);
 }
 
 void check_step(const XdmfStep& step, const std::filesystem::path& file, int line) {
@@ -199,7 +198,7 @@ class SeriesParser {
   };
 
   [[noreturn]] void fail(std::size_t pos, const std::string& problem) const {
-    throw Error(problem, detail::file_context(file_, {}, {}, line_of(text_, pos)),
+    throw Error(problem, file_context(file_, {}, {}, line_of(text_, pos)),
                 "the .xdmf is not a series written by valvesim's XdmfSeriesWriter; restore it "
                 "or start a new series");
   }
@@ -335,7 +334,7 @@ std::vector<XdmfStep> read_series(const std::filesystem::path& path) {
   std::stringstream buffer;
   buffer << in.rdbuf();
   if (!in) {
-    throw Error("cannot read the file", detail::file_context(path),
+    throw Error("cannot read the file", file_context(path),
                 "check that it is a readable file, not a folder");
   }
   return SeriesParser(path, buffer.str()).steps();
@@ -354,7 +353,7 @@ XdmfSeriesWriter::XdmfSeriesWriter(std::filesystem::path xdmf_path, std::vector<
 
 XdmfSeriesWriter XdmfSeriesWriter::resume(std::filesystem::path xdmf_path, double keep_until) {
   if (std::isnan(keep_until)) {
-    throw Error("restart time is NaN", detail::file_context(xdmf_path),
+    throw Error("restart time is NaN", file_context(xdmf_path),
                 "give the time the run restarts from");
   }
   std::error_code ec;
@@ -372,7 +371,7 @@ void XdmfSeriesWriter::add_step(const XdmfStep& step) {
   if (!std::filesystem::is_regular_file(h5, ec)) {
     throw Error("HDF5 file '" + h5.string() + "' of the step at time " +
                     fmt::format("{:.17g}", step.time) + " does not exist",
-                detail::file_context(path_, "h5_file", step.h5_file),
+                file_context(path_, "h5_file", step.h5_file),
                 "close the step's HDF5 file before adding it, and give its path relative to "
                 "the .xdmf's folder");
   }

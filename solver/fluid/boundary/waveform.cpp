@@ -13,16 +13,6 @@ namespace valvesim::fluid {
 namespace detail {
 namespace {
 
-ErrorContext at(const std::filesystem::path& file, int line, const std::string& field = {},
-                const std::string& value = {}) {
-  ErrorContext where;
-  where.file = file.string();
-  where.line = line;
-  where.field = field;
-  where.value = value;
-  return where;
-}
-
 std::string trim(std::string_view s) {
   const auto first = s.find_first_not_of(" \t");
   if (first == std::string_view::npos) return {};
@@ -74,7 +64,7 @@ std::vector<CsvRow> read_numeric_csv(const std::filesystem::path& file,
   const std::string expected = std::to_string(columns.size()) + " columns (" + join(columns) + ")";
   std::ifstream in(file);
   if (!in) {
-    throw Error("cannot open the table" + referred_by(where), at(file, 0),
+    throw Error("cannot open the table" + referred_by(where), file_context(file, {}, {}, 0),
                 "check the path and that the file is readable; it should be a CSV file with a "
                 "header line and " +
                     expected);
@@ -92,7 +82,7 @@ std::vector<CsvRow> read_numeric_csv(const std::filesystem::path& file,
       throw Error((header_seen ? "this row has " : "the header line has ") +
                       std::to_string(cells.size()) + " comma-separated values, the table needs " +
                       expected + referred_by(where),
-                  at(file, line_number, {}, line),
+                  file_context(file, {}, line, line_number),
                   "write " + std::to_string(columns.size()) +
                       " values separated by commas on each line, e.g. '" + join(columns) + "'");
     }
@@ -104,7 +94,7 @@ std::vector<CsvRow> read_numeric_csv(const std::filesystem::path& file,
       });
       if (all_numbers) {
         throw Error("the first line holds numbers, but it must be the header" + referred_by(where),
-                    at(file, line_number, {}, line),
+                    file_context(file, {}, line, line_number),
                     "add a header line naming the columns, e.g. '" + join(columns) +
                         "', above the first row of numbers");
       }
@@ -115,18 +105,17 @@ std::vector<CsvRow> read_numeric_csv(const std::filesystem::path& file,
     row.values.resize(cells.size());
     for (std::size_t c = 0; c < cells.size(); ++c) {
       if (!parse_number(cells[c], row.values[c])) {
-        throw Error(
-            "this is not a finite number" + referred_by(where),
-            at(file, line_number, "column " + std::to_string(c + 1) + " (" + columns[c] + ")",
-               "'" + cells[c] + "'"),
-            "write a plain number in SI units, such as 0.25 or 4.5e-4, with '.' as the "
-            "decimal point and no unit text");
+        throw Error("this is not a finite number" + referred_by(where),
+                    file_context(file, "column " + std::to_string(c + 1) + " (" + columns[c] + ")",
+                                 "'" + cells[c] + "'", line_number),
+                    "write a plain number in SI units, such as 0.25 or 4.5e-4, with '.' as the "
+                    "decimal point and no unit text");
       }
     }
     rows.push_back(std::move(row));
   }
   if (!header_seen) {
-    throw Error("the table is empty" + referred_by(where), at(file, 0),
+    throw Error("the table is empty" + referred_by(where), file_context(file, {}, {}, 0),
                 "write a header line naming the " + expected + ", then one row per line");
   }
   return rows;
