@@ -7,3 +7,7 @@ add_executable(valvesim_bench_fluid fluid_step_bench.cpp)
 valvesim_target_defaults(valvesim_bench_fluid)
 target_link_libraries(valvesim_bench_fluid PRIVATE valvesim_fluid nlohmann_json::nlohmann_json
                       PkgConfig::PETSC HDF5::HDF5 MPI::MPI_CXX)
+
+add_executable(valvesim_bench_ib ib_level_set_bench.cpp)
+valvesim_target_defaults(valvesim_bench_ib)
+target_link_libraries(valvesim_bench_ib PRIVATE valvesim_ib valvesim_mesh)

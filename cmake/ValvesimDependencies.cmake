@@ -64,6 +64,11 @@ target_include_directories(valvesim::suitesparse INTERFACE ${UMFPACK_INCLUDE_DIR
 target_link_libraries(valvesim::suitesparse INTERFACE ${UMFPACK_LIBRARY} ${CHOLMOD_LIBRARY}
                       ${AMD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
 
+# CGAL (header-only) for closest-point queries on immersed surfaces (solver/ib). Keep its
+# headers in the few .cpp files that need them (reference/dependencies.md: ~10 s per unit).
+find_package(CGAL 5.5 QUIET)
+valvesim_require(CGAL_FOUND "CGAL 5.5 (computational geometry)" libcgal-dev)
+
 # gmsh has no CMake config in Debian: header + library as an imported target.
 find_path(GMSH_INCLUDE_DIR gmsh.h)
 find_library(GMSH_LIBRARY gmsh)

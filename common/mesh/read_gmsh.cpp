@@ -1,5 +1,5 @@
-// read_gmsh: the only translation unit that includes gmsh.h.
-#include <gmsh.h>
+// read_gmsh: hexahedral volume meshes through the gmsh API (gmsh.h comes in through the
+// internal gmsh_session.hpp, shared with read_surface.cpp).
 
 #include <algorithm>
 #include <cstdint>
@@ -13,43 +13,17 @@
 #include "common/core/error.hpp"
 #include "common/mesh/checks.hpp"
 #include "common/mesh/error_context.hpp"
+#include "common/mesh/gmsh_session.hpp"
 #include "common/mesh/readers.hpp"
 
 namespace valvesim::mesh {
 namespace {
 
+using detail::describe_elements;
+using detail::element_name;
+
 constexpr int kGmshHex8 = 5;
 constexpr int kGmshQuad4 = 3;
-
-/// Initialises gmsh quietly and always finalises it.
-class GmshSession {
- public:
-  GmshSession() {
-    gmsh::initialize(0, nullptr, false);
-    gmsh::option::setNumber("General.Terminal", 0);
-  }
-  ~GmshSession() {
-    try {
-      gmsh::finalize();
-    } catch (...) {  // never throw from a destructor
-    }
-  }
-  GmshSession(const GmshSession&) = delete;
-  GmshSession& operator=(const GmshSession&) = delete;
-};
-
-std::mutex& gmsh_mutex() {
-  static std::mutex m;
-  return m;
-}
-
-std::string element_name(int type) {
-  std::string name;
-  int dim = 0, order = 0, num_nodes = 0, num_primary = 0;
-  std::vector<double> local;
-  gmsh::model::mesh::getElementProperties(type, name, dim, order, num_nodes, local, num_primary);
-  return name + " (gmsh type " + std::to_string(type) + ")";
-}
 
 int element_dim(int type) {
   std::string name;
@@ -57,23 +31,6 @@ int element_dim(int type) {
   std::vector<double> local;
   gmsh::model::mesh::getElementProperties(type, name, dim, order, num_nodes, local, num_primary);
   return dim;
-}
-
-std::size_t element_count(int type) {
-  std::vector<std::size_t> tags, nodes;
-  gmsh::model::mesh::getElementsByType(type, tags, nodes);
-  return tags.size();
-}
-
-/// "12 Hexahedron 8 (gmsh type 5), 40 Quadrilateral 4 (gmsh type 3)" for the given types.
-std::string describe(const std::vector<int>& types) {
-  if (types.empty()) return "no elements at all";
-  std::string out;
-  for (int t : types) {
-    if (!out.empty()) out += ", ";
-    out += std::to_string(element_count(t)) + " " + element_name(t);
-  }
-  return out;
 }
 
 struct FaceCandidate {
@@ -101,7 +58,8 @@ VolumeMesh read_open_model(const std::string& path) {
   gmsh::model::mesh::getElementTypes(types);
   const bool has_hex = std::find(types.begin(), types.end(), kGmshHex8) != types.end();
   if (!has_hex) {
-    throw Error("the file contains no 8-node hexahedra (found " + describe(types) + ")", where,
+    throw Error("the file contains no 8-node hexahedra (found " + describe_elements(types) + ")",
+                where,
                 "the solid solver needs 8-node hexahedra: in gmsh mesh a quadrangle surface "
                 "(transfinite, or Mesh.RecombineAll = 1) and extrude it with Layers and "
                 "Recombine; if the file has physical groups, gmsh saves only their elements, so "
@@ -112,11 +70,11 @@ VolumeMesh read_open_model(const std::string& path) {
     if (t != kGmshHex8 && element_dim(t) == 3) other_volume.push_back(t);
   }
   if (!other_volume.empty()) {
-    throw Error(
-        "the file has volume elements other than 8-node hexahedra (" + describe(other_volume) + ")",
-        where,
-        "mesh every volume with first-order hexahedra (Mesh.ElementOrder = 1, "
-        "Mesh.RecombineAll = 1 with extruded, recombined layers)");
+    throw Error("the file has volume elements other than 8-node hexahedra (" +
+                    describe_elements(other_volume) + ")",
+                where,
+                "mesh every volume with first-order hexahedra (Mesh.ElementOrder = 1, "
+                "Mesh.RecombineAll = 1 with extruded, recombined layers)");
   }
 
   std::vector<std::size_t> hex_tags, hex_nodes;
@@ -278,18 +236,11 @@ VolumeMesh read_gmsh(const std::string& path) {
   }
   VolumeMesh mesh;
   {
-    const std::lock_guard<std::mutex> lock(gmsh_mutex());
-    const GmshSession session;
-    try {
-      gmsh::open(path);
-    } catch (const std::string& msg) {
-      throw Error("gmsh cannot read the file: " + msg, where,
-                  "give a gmsh mesh file (.msh, format 2.2 or 4), e.g. written by "
-                  "'gmsh -3 model.geo -o model.msh'");
-    } catch (const std::exception& e) {
-      throw Error(std::string("gmsh cannot read the file: ") + e.what(), where,
-                  "give a gmsh mesh file (.msh, format 2.2 or 4)");
-    }
+    const std::lock_guard<std::mutex> lock(detail::gmsh_mutex());
+    const detail::GmshSession session;
+    detail::open_in_gmsh(path, where,
+                         "give a gmsh mesh file (.msh, format 2.2 or 4), e.g. written by "
+                         "'gmsh -3 model.geo -o model.msh'");
     try {
       mesh = read_open_model(path);
     } catch (const std::string& msg) {

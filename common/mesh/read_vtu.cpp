@@ -1,8 +1,7 @@
-// read_vtu_mesh: the only translation unit of valvesim_mesh that includes VTK.
+// read_vtu_mesh: hexahedral volume meshes from VTK XML unstructured grids.
 #include <vtkCallbackCommand.h>
 #include <vtkCellData.h>
 #include <vtkCellType.h>
-#include <vtkCellTypes.h>
 #include <vtkCommand.h>
 #include <vtkDataArray.h>
 #include <vtkExecutive.h>
@@ -22,6 +21,7 @@
 #include "common/mesh/checks.hpp"
 #include "common/mesh/error_context.hpp"
 #include "common/mesh/readers.hpp"
+#include "common/mesh/vtk_cell_name.hpp"
 
 namespace valvesim::mesh {
 namespace {
@@ -45,12 +45,6 @@ void collect_message(vtkObject*, unsigned long, void* client_data, void* call_da
   if (const auto eol = text.find('\n'); eol != std::string::npos) text.resize(eol);
   while (!text.empty() && (text.back() == ' ' || text.back() == '\r')) text.pop_back();
   *out = text.empty() ? std::string("unknown VTK error") : text;
-}
-
-std::string cell_type_name(int type) {
-  const char* name = vtkCellTypes::GetClassNameFromTypeId(type);
-  return std::string(name != nullptr ? name : "unknown") + " (VTK type " + std::to_string(type) +
-         ")";
 }
 
 /// One-component array `array` as membership flags -> sorted ids with nonzero value.
@@ -136,7 +130,7 @@ VolumeMesh read_vtu_mesh(const std::string& path) {
     for (const auto& [type, count] : type_count) {
       if (type == VTK_HEXAHEDRON) continue;
       if (!found.empty()) found += ", ";
-      found += std::to_string(count) + " " + cell_type_name(type);
+      found += std::to_string(count) + " " + detail::vtk_cell_type_name(type);
     }
     throw Error(ncells == 0 ? std::string("the file has no cells")
                             : "the file has cells other than hexahedra: " + found,

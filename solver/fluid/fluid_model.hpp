@@ -57,6 +57,9 @@ struct FluidSettings {
   LinearSolverSettings helmholtz{1e-12, 0, 500};
   /// Extra PETSc options ("-poisson_ksp_monitor ..."), applied before the solvers are set up.
   std::string petsc_options;
+  /// Ghost layers of the velocity fields. Immersed bodies need 3: the image points of
+  /// their ghost reconstruction reach up to 3 points from an owned point.
+  int ghost_width = 1;
 };
 
 struct FluidModel {

@@ -171,6 +171,31 @@ struct FluidSolver::Impl {
   std::array<double, 6> pressure_now{};    // boundary pressure of the current p (kinematic)
   bool pressure_boundary = false;
   int rank = 0, size = 1;
+  // Immersed bodies (empty: none). poisson_version: the geometry the Poisson operator was
+  // built for; active_cell: owned cells of the Poisson problem (not solid, not isolated).
+  grid::ImmersedConstraints ib;
+  long poisson_version = -1;
+  std::vector<char> active_cell;
+  grid::IndexBox readable_box(int c) const {
+    const Box b = box_of(ghosted[c]);
+    grid::IndexBox r;
+    for (int d = 0; d < 3; ++d) {
+      r.lo[d] = static_cast<int>(b.glo[d]);
+      r.hi[d] = static_cast<int>(b.ghi[d]);
+    }
+    return r;
+  }
+  std::array<grid::IndexBox, 4> readable{};
+  /// State of point i of set c (fluid when there are no bodies).
+  grid::PointState state(int c, const Index& i) const {
+    if (ib.empty()) return grid::PointState::kFluid;
+    const grid::GridIndex g{static_cast<int>(i[0]), static_cast<int>(i[1]), static_cast<int>(i[2])};
+    if (!readable[c].contains(g)) return grid::PointState::kFluid;
+    return ib.state[c][readable[c].linear(g)];
+  }
+  bool fluid(int c, const Index& i) const { return state(c, i) == grid::PointState::kFluid; }
+  static Index to_index(const grid::GridIndex& g) { return {g[0], g[1], g[2]}; }
+  void fill_poisson();
 
   Impl(FluidModel m, Communicator c);
   ~Impl();
@@ -256,6 +281,7 @@ FluidSolver::Impl::Impl(FluidModel m, Communicator c)
   }
   create_dms();
   create_vectors();
+  for (int k = 0; k < 4; ++k) readable[k] = readable_box(k);
   compute_inlet_integrals();
   build_poisson();
   assemble_momentum_operators();
@@ -297,9 +323,10 @@ void FluidSolver::Impl::create_dms() {
     bt_ghost[d] = ax[d].periodic ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_GHOSTED;
     bt_op[d] = ax[d].periodic ? DM_BOUNDARY_PERIODIC : DM_BOUNDARY_NONE;
   }
+  const PetscInt width = std::max(1, model.settings.ghost_width);
   VS_PETSC(DMDACreate3d(comm, bt_ghost[0], bt_ghost[1], bt_ghost[2], DMDA_STENCIL_BOX, ax[0].n,
-                        ax[1].n, ax[2].n, PETSC_DECIDE, PETSC_DECIDE, PETSC_DECIDE, 1, 1, nullptr,
-                        nullptr, nullptr, &ghosted[3]));
+                        ax[1].n, ax[2].n, PETSC_DECIDE, PETSC_DECIDE, PETSC_DECIDE, 1, width,
+                        nullptr, nullptr, nullptr, &ghosted[3]));
   VS_PETSC(DMSetUp(ghosted[3]));
   PetscInt m[3];
   VS_PETSC(DMDAGetInfo(ghosted[3], nullptr, nullptr, nullptr, nullptr, &m[0], &m[1], &m[2], nullptr,
@@ -308,22 +335,23 @@ void FluidSolver::Impl::create_dms() {
   VS_PETSC(DMDAGetOwnershipRanges(ghosted[3], &lr[0], &lr[1], &lr[2]));
   std::array<std::vector<PetscInt>, 3> ranges;
   for (int d = 0; d < 3; ++d) ranges[d].assign(lr[d], lr[d] + m[d]);
-  auto make = [&](int c, DMBoundaryType* bt, DMDAStencilType st, PetscInt dof, DM* out) {
+  auto make = [&](int c, DMBoundaryType* bt, DMDAStencilType st, PetscInt dof, PetscInt sw,
+                  DM* out) {
     std::array<std::vector<PetscInt>, 3> r = ranges;
     PetscInt n[3] = {ax[0].n, ax[1].n, ax[2].n};
     if (c < 3 && !ax[c].periodic) {
       r[c].back() += 1;
       n[c] += 1;
     }
-    VS_PETSC(DMDACreate3d(comm, bt[0], bt[1], bt[2], st, n[0], n[1], n[2], m[0], m[1], m[2], dof, 1,
-                          r[0].data(), r[1].data(), r[2].data(), out));
+    VS_PETSC(DMDACreate3d(comm, bt[0], bt[1], bt[2], st, n[0], n[1], n[2], m[0], m[1], m[2], dof,
+                          sw, r[0].data(), r[1].data(), r[2].data(), out));
     VS_PETSC(DMSetUp(*out));
   };
   for (int c = 0; c < 3; ++c) {
-    make(c, bt_ghost, DMDA_STENCIL_BOX, 1, &ghosted[c]);
+    make(c, bt_ghost, DMDA_STENCIL_BOX, 1, width, &ghosted[c]);
   }
-  make(3, bt_op, DMDA_STENCIL_STAR, 1, &op[3]);
-  make(3, bt_op, DMDA_STENCIL_STAR, 3, &dm_vec3);
+  make(3, bt_op, DMDA_STENCIL_STAR, 1, 1, &op[3]);
+  make(3, bt_op, DMDA_STENCIL_STAR, 3, 1, &dm_vec3);
 }
 
 void FluidSolver::Impl::create_vectors() {
@@ -511,16 +539,32 @@ void FluidSolver::Impl::convection(int c, const std::array<Field3, 3>& uu, Field
 
 double FluidSolver::Impl::divergence(const std::array<Field3, 3>& uu, const Index& i) const {
   double div = 0;
-  for (int d = 0; d < 3; ++d) div += (uu[d](shifted(i, d, 1)) - uu[d](i)) / ax[d].w(i[d]);
+  if (ib.empty()) {
+    for (int d = 0; d < 3; ++d) div += (uu[d](shifted(i, d, 1)) - uu[d](i)) / ax[d].w(i[d]);
+    return div;
+  }
+  // Faces inside a body carry the body's velocity: no flux through a body at rest.
+  auto face = [&](int d, const Index& j) {
+    if (fluid(d, j)) return uu[d](j);
+    const grid::GridIndex g{static_cast<int>(j[0]), static_cast<int>(j[1]), static_cast<int>(j[2])};
+    if (!readable[d].contains(g)) return uu[d](j);
+    const long k = readable[d].linear(g);
+    return ib.inside[d][k] ? ib.body_velocity[d][k] : uu[d](j);
+  };
+  for (int d = 0; d < 3; ++d) div += (face(d, shifted(i, d, 1)) - face(d, i)) / ax[d].w(i[d]);
   return div;
 }
 
-void FluidSolver::Impl::build_poisson() {
-  const auto pc = model.settings.poisson_pc;
-  const bool structured = pc == PoissonPreconditioner::kPfmg || pc == PoissonPreconditioner::kSmg;
-  VS_PETSC(DMSetMatType(op[3], structured ? MATHYPRESTRUCT : MATAIJ));
-  VS_PETSC(DMCreateMatrix(op[3], &poisson));
+// Fills the Poisson operator (V-weighted negative Laplacian of the cells; rows of solid or
+// isolated cells are the identity) and its null space. Two cells are coupled only through a
+// fluid velocity point, so immersed bodies are Neumann boundaries of phi.
+void FluidSolver::Impl::fill_poisson() {
+  VS_PETSC(MatZeroEntries(poisson));
   const Box b = box_of(op[3]);
+  active_cell.assign(
+      static_cast<std::size_t>((b.hi[0] - b.lo[0]) * (b.hi[1] - b.lo[1]) * (b.hi[2] - b.lo[2])), 1);
+  long cell = 0;
+  bool any_inactive = false;
   for_box(b.lo, b.hi, [&](const Index& i) {
     MatStencil row{}, cols[7]{};
     PetscScalar vals[7];
@@ -531,13 +575,15 @@ void FluidSolver::Impl::build_poisson() {
     double diag = 0;
     double vol = 1;
     for (int d = 0; d < 3; ++d) vol *= ax[d].w(i[d]);
-    for (int d = 0; d < 3; ++d) {
+    const bool cell_fluid = fluid(3, i);
+    for (int d = 0; d < 3 && cell_fluid; ++d) {
       const AxisGeometry& g = ax[d];
       const double area = vol / g.w(i[d]);
       for (int o : {-1, 1}) {
         const int nb = i[d] + o;
         const double dist = o > 0 ? g.c(nb) - g.c(i[d]) : g.c(i[d]) - g.c(nb);
         const double coef = area / dist;
+        if (!fluid(d, o > 0 ? shifted(i, d, 1) : i)) continue;  // closed by a body
         const bool outside = !g.periodic && (nb < 0 || nb >= g.n);
         if (outside) {
           const int s = 2 * d + (o > 0 ? 1 : 0);
@@ -553,16 +599,49 @@ void FluidSolver::Impl::build_poisson() {
         ++n;
       }
     }
+    if (diag == 0) {  // a solid cell, or one no fluid face reaches: phi = 0 there
+      n = 1;
+      diag = 1;
+      active_cell[cell] = 0;
+      any_inactive = true;
+    }
+    ++cell;
     cols[0] = row;
     vals[0] = diag;
     VS_PETSC(MatSetValuesStencil(poisson, 1, &row, n, cols, vals, ADD_VALUES));
   });
   VS_PETSC(MatAssemblyBegin(poisson, MAT_FINAL_ASSEMBLY));
   VS_PETSC(MatAssemblyEnd(poisson, MAT_FINAL_ASSEMBLY));
+  if (nullspace) {
+    VS_PETSC(MatSetNullSpace(poisson, nullptr));
+    VS_PETSC(MatNullSpaceDestroy(&nullspace));
+  }
   if (!pressure_boundary) {
-    VS_PETSC(MatNullSpaceCreate(comm, PETSC_TRUE, 0, nullptr, &nullspace));
+    // The constants on the active cells (all cells without bodies).
+    if (!reduce_max(any_inactive ? 1.0 : 0.0)) {
+      VS_PETSC(MatNullSpaceCreate(comm, PETSC_TRUE, 0, nullptr, &nullspace));
+    } else {
+      Vec ones;
+      VS_PETSC(VecDuplicate(p, &ones));
+      PetscScalar* v = nullptr;
+      VS_PETSC(VecGetArray(ones, &v));
+      for (std::size_t k = 0; k < active_cell.size(); ++k) v[k] = active_cell[k];
+      VS_PETSC(VecRestoreArray(ones, &v));
+      VS_PETSC(VecNormalize(ones, nullptr));
+      VS_PETSC(MatNullSpaceCreate(comm, PETSC_FALSE, 1, &ones, &nullspace));
+      VS_PETSC(VecDestroy(&ones));
+    }
     VS_PETSC(MatSetNullSpace(poisson, nullspace));
   }
+  poisson_version = ib.geometry_version;
+}
+
+void FluidSolver::Impl::build_poisson() {
+  const auto pc = model.settings.poisson_pc;
+  const bool structured = pc == PoissonPreconditioner::kPfmg || pc == PoissonPreconditioner::kSmg;
+  VS_PETSC(DMSetMatType(op[3], structured ? MATHYPRESTRUCT : MATAIJ));
+  VS_PETSC(DMCreateMatrix(op[3], &poisson));
+  fill_poisson();
   VS_PETSC(KSPCreate(comm, &ksp_poisson));
   VS_PETSC(KSPSetOptionsPrefix(ksp_poisson, "poisson_"));
   VS_PETSC(KSPSetOperators(ksp_poisson, poisson, poisson));
@@ -625,6 +704,14 @@ void FluidSolver::Impl::apply_momentum(int c, Vec x, Vec y) {
     }
     out(i) = a(i) - momentum_theta * laplacian(c, a, i);
   });
+  // Immersed ghost and solid points: u - sum w u(stencil).
+  for (const auto& row : ib.rows[c]) {
+    const Index i = to_index(row.index);
+    double v = a(i);
+    for (int m = 0; m < row.terms; ++m)
+      v -= row.stencil[m].weight * a(to_index(row.stencil[m].index));
+    out(i) = v;
+  }
   VS_PETSC(DMDAVecRestoreArray(ghosted[c], y, &out.a));
   VS_PETSC(DMDAVecRestoreArray(ghosted[c], u_local[c], &a.a));
 }
@@ -654,6 +741,12 @@ void FluidSolver::Impl::momentum_diagonal(int c, Vec diag) {
     }
     out(i) = 1 - momentum_theta * ldiag;
   });
+  for (const auto& row : ib.rows[c]) {
+    double d = 1;
+    for (int m = 0; m < row.terms; ++m)
+      if (row.stencil[m].index == row.index) d -= row.stencil[m].weight;
+    out(to_index(row.index)) = d;
+  }
   VS_PETSC(DMDAVecRestoreArray(ghosted[c], diag, &out.a));
 }
 
@@ -824,7 +917,12 @@ void FluidSolver::Impl::project(double dt, StepStats& st) {
   Field3 r;
   VS_PETSC(DMDAVecGetArray(ghosted[3], rhs_p, &r.a));
   const Box b = box_of(ghosted[3]);
+  long cell = 0;
   for_box(b.lo, b.hi, [&](const Index& i) {
+    if (!active_cell[cell++]) {
+      r(i) = 0;
+      return;
+    }
     double vol = 1;
     for (int d = 0; d < 3; ++d) vol *= ax[d].w(i[d]);
     double val = -vol * divergence(uu, i) / dt;
@@ -843,6 +941,19 @@ void FluidSolver::Impl::project(double dt, StepStats& st) {
   VS_PETSC(DMDAVecRestoreArray(ghosted[3], rhs_p, &r.a));
   for (int c = 0; c < 3; ++c) VS_PETSC(DMDAVecRestoreArrayRead(ghosted[c], u_local[c], &uu[c].a));
   if (nullspace) VS_PETSC(MatNullSpaceRemove(nullspace, rhs_p));
+  {
+    // Warm start from the last increment unless it is worse than zero (after a jump of the
+    // boundary pressure, or when bodies moved, the last phi can be far off).
+    Vec res;
+    VS_PETSC(VecDuplicate(rhs_p, &res));
+    VS_PETSC(MatMult(poisson, phi, res));
+    VS_PETSC(VecAYPX(res, -1.0, rhs_p));
+    PetscReal rn = 0, bn = 0;
+    VS_PETSC(VecNorm(res, NORM_2, &rn));
+    VS_PETSC(VecNorm(rhs_p, NORM_2, &bn));
+    VS_PETSC(VecDestroy(&res));
+    if (rn > bn) VS_PETSC(VecSet(phi, 0.0));
+  }
   st.poisson_iterations = solve(ksp_poisson, rhs_p, phi, "pressure Poisson", &st.poisson_residual);
   update_cell_ghosts(phi, phi_local, true, phib);
   Field3 ph;
@@ -858,11 +969,77 @@ void FluidSolver::Impl::project(double dt, StepStats& st) {
         const int s = 2 * c + (k == g.n ? 1 : 0);
         if (bc(s).kind != BoundaryKind::kPressure) return;
       }
+      if (!fluid(c, i)) return;  // immersed ghost/solid points keep their constraint values
       a(i) -= dt * (ph(i) - ph(shifted(i, c, -1))) / (g.c(k) - g.c(k - 1));
     });
     VS_PETSC(DMDAVecRestoreArray(ghosted[c], u[c], &a.a));
   }
   VS_PETSC(DMDAVecRestoreArrayRead(ghosted[3], phi_local, &ph.a));
+}
+
+grid::StaggeredLayout FluidSolver::layout() const {
+  grid::StaggeredLayout l;
+  for (int c = 0; c < 4; ++c) {
+    const Box b = box_of(impl_->ghosted[c]);
+    for (int d = 0; d < 3; ++d) {
+      l.owned[c].lo[d] = static_cast<int>(b.lo[d]);
+      l.owned[c].hi[d] = static_cast<int>(b.hi[d]);
+    }
+    l.readable[c] = impl_->readable[c];
+  }
+  return l;
+}
+
+void FluidSolver::set_immersed(grid::ImmersedConstraints constraints) {
+  Impl& m = *impl_;
+  if (!constraints.empty()) {
+    if (m.model.settings.ghost_width < 3) {
+      throw Error("immersed bodies need 3 ghost layers of the velocity fields", {},
+                  "set FluidModel.settings.ghost_width = 3 before creating the flow solver");
+    }
+    for (int c = 0; c < 4; ++c) {
+      if (static_cast<long>(constraints.state[c].size()) != m.readable[c].size() ||
+          (c < 3 &&
+           (static_cast<long>(constraints.body_velocity[c].size()) != m.readable[c].size() ||
+            static_cast<long>(constraints.inside[c].size()) != m.readable[c].size()))) {
+        throw Error(
+            fmt::format("immersed-boundary states of point set {} cover {} points, the "
+                        "rank reads {}",
+                        c, constraints.state[c].size(), m.readable[c].size()));
+      }
+    }
+  }
+  const bool rebuild =
+      constraints.empty() != m.ib.empty() || constraints.geometry_version != m.ib.geometry_version;
+  m.ib = std::move(constraints);
+  if (rebuild) {
+    m.fill_poisson();
+    m.helmholtz_dt = -1;  // new constraint rows: the Jacobi diagonal changes
+  }
+}
+
+const grid::ImmersedConstraints& FluidSolver::immersed() const { return impl_->ib; }
+
+FluidSolver::LocalFields FluidSolver::local_fields() const {
+  Impl& m = *impl_;
+  m.update_velocity_ghosts(m.time);
+  m.update_cell_ghosts(m.p, m.p_local, true, m.pressure_now);
+  LocalFields out;
+  for (int c = 0; c < 4; ++c) {
+    Field3 a;
+    Vec v = c < 3 ? m.u_local[c] : m.p_local;
+    VS_PETSC(DMDAVecGetArrayRead(m.ghosted[c], v, &a.a));
+    const Box b = box_of(m.ghosted[c]);
+    out.values[c].resize(static_cast<std::size_t>(m.readable[c].size()));
+    const double scale = c < 3 ? 1.0 : m.model.density;
+    for_box(b.glo, b.ghi, [&](const Index& i) {
+      const grid::GridIndex g{static_cast<int>(i[0]), static_cast<int>(i[1]),
+                              static_cast<int>(i[2])};
+      out.values[c][m.readable[c].linear(g)] = scale * a(i);
+    });
+    VS_PETSC(DMDAVecRestoreArrayRead(m.ghosted[c], v, &a.a));
+  }
+  return out;
 }
 
 FluidSolver::FluidSolver(FluidModel model, Communicator comm)
@@ -903,6 +1080,7 @@ void FluidSolver::initialize(double t0) {
       }
       a(i) = v;
     });
+    for (const auto& row : m.ib.rows[c]) a(Impl::to_index(row.index)) = row.value;
     VS_PETSC(DMDAVecRestoreArray(m.ghosted[c], m.u[c], &a.a));
   }
   Field3 pa;
@@ -1049,6 +1227,7 @@ StepStats FluidSolver::step(double dt) {
       }
       r(i) = val;
     });
+    for (const auto& row : m.ib.rows[c]) r(Impl::to_index(row.index)) = row.value;
     VS_PETSC(DMDAVecRestoreArrayRead(m.ghosted[c], m.n_old[c], &no.a));
     VS_PETSC(DMDAVecRestoreArrayRead(m.ghosted[c], m.n_new[c], &nn.a));
     VS_PETSC(DMDAVecRestoreArray(m.ghosted[c], m.rhs_u[c], &r.a));
@@ -1114,6 +1293,7 @@ double FluidSolver::max_divergence() const {
   double worst = 0, umax = 0;
   const Box b = box_of(m.ghosted[3]);
   for_box(b.lo, b.hi, [&](const Index& i) {
+    if (!m.fluid(3, i)) return;
     double h = std::numeric_limits<double>::infinity();
     for (int d = 0; d < 3; ++d) {
       h = std::min(h, m.ax[d].w(i[d]));
@@ -1170,6 +1350,7 @@ ErrorNorms FluidSolver::velocity_error(const VectorField& exact) const {
     VS_PETSC(DMDAVecGetArrayRead(m.ghosted[c], m.u[c], &a.a));
     const Box b = box_of(m.ghosted[c]);
     for_box(b.lo, b.hi, [&](const Index& i) {
+      if (!m.fluid(c, i)) return;  // errors over the fluid points only
       double w = 1;
       for (int d = 0; d < 3; ++d) {
         const AxisGeometry& g = m.ax[d];
@@ -1207,6 +1388,7 @@ double FluidSolver::pressure_error(const ScalarField& exact) const {
   double sp = 0, se = 0, vol = 0;
   auto volume = [&](const Index& i) { return m.ax[0].w(i[0]) * m.ax[1].w(i[1]) * m.ax[2].w(i[2]); };
   for_box(b.lo, b.hi, [&](const Index& i) {
+    if (!m.fluid(3, i)) return;
     const double w = volume(i);
     sp += w * a(i) * m.model.density;
     se += w * exact(m.position(3, i), m.time);
@@ -1216,6 +1398,7 @@ double FluidSolver::pressure_error(const ScalarField& exact) const {
   const double mp = m.reduce_sum(sp) / vol, me = m.reduce_sum(se) / vol;
   double e2 = 0;
   for_box(b.lo, b.hi, [&](const Index& i) {
+    if (!m.fluid(3, i)) return;
     const double e = (a(i) * m.model.density - mp) - (exact(m.position(3, i), m.time) - me);
     e2 += volume(i) * e * e;
   });
@@ -1302,6 +1485,7 @@ Eigen::Vector4d FluidSolver::plane_average(int d, double position) const {
   const Box b = box_of(m.ghosted[3]);
   double sums[5] = {0, 0, 0, 0, 0};
   for_owned_layer(b, d, layer, [&](const Index& i) {
+    if (!m.fluid(3, i)) return;  // the fluid part of the plane
     const double area = m.face_area(d, i);
     for (int c = 0; c < 3; ++c) sums[c] += area * 0.5 * (uu[c](i) + uu[c](shifted(i, c, 1)));
     sums[3] += area * pa(i) * m.model.density;

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "solver/fluid/fluid_model.hpp"
+#include "solver/grid/immersed_constraints.hpp"
 
 namespace valvesim::fluid {
 
@@ -50,6 +51,25 @@ class FluidSolver {
   const FluidModel& model() const;
   /// Mutable boundary data (e.g. a Windkessel-driven outlet pressure between steps).
   BoundaryCondition& boundary(Side s);
+
+  /// This rank's owned and readable (owned + ghost) global index boxes of the velocity
+  /// components and the pressure cells (for building immersed-boundary constraints).
+  grid::StaggeredLayout layout() const;
+  /// Imposes immersed bodies (see grid/immersed_constraints.hpp) from now on: ghost and
+  /// solid velocity points become constraint rows of the momentum systems, solid cells
+  /// leave the Poisson problem. Call before initialize() and again whenever the bodies
+  /// move (before step(); the values are those of the step's end time). The pressure
+  /// operator is rebuilt only when geometry_version changes. Needs
+  /// settings.ghost_width >= 3. An empty argument removes all bodies.
+  void set_immersed(grid::ImmersedConstraints constraints);
+  const grid::ImmersedConstraints& immersed() const;
+  /// The current staggered velocity components and the pressure on this rank's readable
+  /// boxes (owned points and ghosts, boundary ghosts filled), for surface tractions computed
+  /// outside the solver. Index values[c] with layout().readable[c].linear().
+  struct LocalFields {
+    std::array<std::vector<double>, 4> values;  ///< u, v, w [m/s], p [Pa]
+  };
+  LocalFields local_fields() const;
 
   /// Sets the initial state at time t0 (initial velocity projected onto the discretely
   /// divergence-free fields, initial pressure as given).

@@ -1,0 +1,109 @@
+#pragma once
+// ImmersedBoundary — immersed bodies on the staggered Cartesian grid of the flow solver
+// (thesis sec. 2.1): level sets of the bodies' surfaces on the four point sets (u, v, w
+// faces and pressure cells) of one rank, classification of every point as fluid / ghost /
+// solid, and the ghost-point reconstruction along the surface normal, handed to the flow
+// solver as grid::ImmersedConstraints.
+//
+// Reconstruction (Mittal et al. 2008, staggered form): a constrained velocity point X with
+// signed distance d (phi, > 0 in the fluid) and unit normal n has the boundary point
+// B = X - d n on the zero level set and the image point I = B + l n in the fluid, with
+// l = max(|d|, h) for d <= 0 (the mirror image, at least one cell out) and l = d + h for
+// d > 0 (h: the largest local spacing). Linear variation along the normal gives
+//   u(X) = u_B + (d / l) (u(I) - u_B),
+// u(I) trilinear in the 8 surrounding points of the same component (fluid or ghost; l
+// grows by h/2 up to 3 times while a solid point is among them, then solid points are
+// dropped and the weights renormalised). u_B is the body's velocity at B. Solid points
+// take the body's velocity at their own position (the closest surface point's velocity
+// in the band, the rigid-motion field beyond it, zero without one).
+//
+// Periodic directions: the level sets are evaluated at the unwrapped coordinates of the
+// periodic ghost images, so a body that crosses a periodic face must include its periodic
+// images (or extend beyond the face, as a vessel or cylinder along that axis does).
+//
+// Physics only: no MPI and no I/O. Each rank builds the constraints of its own points; the
+// level sets are deterministic, so neighbouring ranks agree on the states of shared ghosts.
+#include <Eigen/Core>
+#include <array>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/mesh/surface_mesh.hpp"
+#include "solver/grid/axis.hpp"
+#include "solver/grid/immersed_constraints.hpp"
+#include "solver/ib/level_set.hpp"
+
+namespace valvesim::ib {
+
+struct Body {
+  std::string name;
+  SurfaceKind kind = SurfaceKind::kSolid;
+  mesh::SurfaceMesh surface;  ///< current position of the surface
+  /// kThin: half of the numerical thickness [m]; 0 chooses one local cell (a thickness of
+  /// two cells, the least that keeps a closed leaflet from leaking).
+  double half_thickness = 0;
+  /// Velocity of the surface points [m/s], one column per vertex (empty: at rest) ...
+  Eigen::Matrix3Xd vertex_velocity;
+  /// ... or, when set, the velocity field of a rigid motion (used instead, exact at B).
+  std::function<Eigen::Vector3d(const Eigen::Vector3d& x)> velocity_field;
+};
+
+struct ImmersedOptions {
+  double band_cells = 4;  ///< half-width of the exact level-set band, in cells
+  /// Velocity points closer to the surface than this fraction of the local spacing are
+  /// reconstructed (like ghosts) instead of solved, which keeps tiny distances from
+  /// spoiling the fluid stencils next to them (box-face unknowns excepted: they keep their
+  /// boundary condition unless they lie in a body). On the Couette case the L2 order from
+  /// 24 to 48 cells is 1.48 with 0 and 2.95 with 0.25.
+  double min_fluid_distance = 0.25;
+};
+
+/// Cost of the last update(), in seconds (this rank).
+struct ImmersedTiming {
+  double level_set = 0;    ///< tree rebuilds + level-set evaluations
+  double constraints = 0;  ///< classification + reconstruction stencils
+};
+
+class ImmersedBoundary {
+ public:
+  ImmersedBoundary(std::array<grid::Axis, 3> axes, grid::StaggeredLayout layout,
+                   std::vector<Body> bodies, ImmersedOptions options = {});
+  ~ImmersedBoundary();
+  ImmersedBoundary(ImmersedBoundary&&) noexcept;
+  ImmersedBoundary& operator=(ImmersedBoundary&&) noexcept;
+
+  const std::vector<Body>& bodies() const;
+  /// The half thickness used for body b (kThin; the default when the body gave 0).
+  double half_thickness(std::size_t b) const;
+  /// Moves body b (same connectivity) with the given vertex velocities (empty: at rest,
+  /// unless the body has a velocity_field). The next constraints() recomputes its level set.
+  void move_body(std::size_t b, const Eigen::Matrix3Xd& points,
+                 const Eigen::Matrix3Xd& vertex_velocity = {});
+  /// Replaces the rigid-motion velocity field of body b.
+  void set_velocity_field(std::size_t b,
+                          std::function<Eigen::Vector3d(const Eigen::Vector3d& x)> field);
+
+  /// The constraints of the current geometry and body velocities (level sets recomputed
+  /// when a body moved since the last call).
+  grid::ImmersedConstraints constraints();
+  const ImmersedTiming& timing() const;
+
+  /// Combined level set (min over bodies) of point set c (0..2 faces, 3 cells) on the
+  /// layout's readable box of c, after constraints().
+  const std::vector<double>& phi(int c) const;
+  /// Index of the body that decides each point of set c (-1: none within the band).
+  const std::vector<int>& owner(int c) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Coordinate of index i of an axis for a point set that lives on faces (face = true) or
+/// cell centres, for any integer i (ghosts beyond a wall continue the end spacing;
+/// periodic axes repeat).
+double node_coordinate(const grid::Axis& axis, int i, bool face);
+
+}  // namespace valvesim::ib

@@ -1,0 +1,135 @@
+// The flow solver with immersed bodies (solver/ib ImmersedBoundary + FluidSolver): circular
+// Couette flow between immersed cylinders (exact solution, benchmarks.md 3.3) converging
+// with the grid, and Poiseuille flow through an immersed pipe whose lumen is cut by the box
+// faces (exact solution u = G (R^2 - r^2) / (4 mu), G the pressure gradient).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "common/mesh/surface_mesh.hpp"
+#include "solver/fluid/fluid_solver.hpp"
+#include "solver/ib/immersed_boundary.hpp"
+
+using namespace valvesim;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+grid::Axis uniform(double lo, double hi, int n, bool periodic) {
+  grid::AxisSpec s;
+  s.lo = lo;
+  s.hi = hi;
+  s.cells = n;
+  s.periodic = periodic;
+  return grid::make_axis(s, {});
+}
+
+struct Couette {
+  double r1 = 0.5, r2 = 1.0, omega1 = 1.0, nu = 1.0;
+  double a() const { return -omega1 * r1 * r1 / (r2 * r2 - r1 * r1); }
+  double b() const { return omega1 * r1 * r1 * r2 * r2 / (r2 * r2 - r1 * r1); }
+  Eigen::Vector3d velocity(const Eigen::Vector3d& x) const {
+    const double r = std::hypot(x[0], x[1]);
+    if (r < r1 || r > r2) return Eigen::Vector3d::Zero();
+    const double ut = a() * r + b() / r;
+    return Eigen::Vector3d(-ut * x[1] / r, ut * x[0] / r, 0);
+  }
+};
+
+// Steady circular Couette flow: inner cylinder (a closed solid body) rotating at omega1,
+// outer cylinder (a lumen, fluid inside) at rest; slab periodic in z.
+fluid::ErrorNorms couette_error(int n) {
+  const Couette cz;
+  const double half = 1.15, h = 2 * half / n;
+  fluid::FluidModel m;
+  m.axes = {uniform(-half, half, n, false), uniform(-half, half, n, false),
+            uniform(0, 4 * h, 4, true)};
+  m.density = 1;
+  m.viscosity = cz.nu;
+  m.boundaries[4].kind = m.boundaries[5].kind = fluid::BoundaryKind::kPeriodic;
+  m.settings.ghost_width = 3;
+  m.settings.poisson_pc = fluid::PoissonPreconditioner::kBoomerAmg;
+  fluid::FluidSolver solver(m, fluid::Communicator::kSelf);
+
+  const Eigen::Vector3d base(0, 0, -1), axis(0, 0, 1);
+  ib::Body inner;
+  inner.name = "inner";
+  inner.kind = ib::SurfaceKind::kSolid;
+  inner.surface = mesh::make_cylinder_surface(base, axis, cz.r1, 2 + 4 * h, 512, 2, true);
+  inner.velocity_field = [&cz](const Eigen::Vector3d& x) {
+    return Eigen::Vector3d(-cz.omega1 * x[1], cz.omega1 * x[0], 0);
+  };
+  ib::Body outer;
+  outer.name = "outer";
+  outer.kind = ib::SurfaceKind::kLumen;
+  outer.surface = mesh::make_cylinder_surface(base, axis, cz.r2, 2 + 4 * h, 512, 2, false);
+  ib::ImmersedBoundary bodies(m.axes, solver.layout(), {inner, outer});
+  solver.set_immersed(bodies.constraints());
+  solver.initialize(0);
+  const double dt = 0.5 * h;
+  for (int k = 0; k < 2000; ++k) {
+    const auto st = solver.step(dt);
+    if (st.max_change < 1e-6) break;
+  }
+  return solver.velocity_error([&cz](const Eigen::Vector3d& x, double) { return cz.velocity(x); });
+}
+
+}  // namespace
+
+TEST(ImmersedFlow, CouetteBetweenRotatingCylindersConverges) {
+  // Exact solution u_theta = A r + B / r (benchmarks.md 3.3); the issue asks for an observed
+  // L2 order >= 1.5.
+  const auto e1 = couette_error(24);
+  const auto e2 = couette_error(48);
+  const double order = std::log2(e1.l2 / e2.l2);
+  std::printf("Couette L2 %.4e %.4e (order %.3f), max %.4e %.4e\n", e1.l2, e2.l2, order, e1.max,
+              e2.max);
+  EXPECT_GT(order, 1.5);
+}
+
+TEST(ImmersedFlow, PoiseuilleThroughAnImmersedPipeCutByTheBoxFaces) {
+  // Pipe of radius R along x through the box; its lumen is cut by the inlet (xmin) and
+  // outlet (xmax) faces, which carry fixed pressures. Exact: u(r) = G (R^2 - r^2) / (4 mu)
+  // with G = dp / L. The issue asks for the centreline within 2 % at 16 cells per diameter
+  // and inflow = outflow within 0.5 %.
+  const double radius = 0.5, length = 2.0, mu = 1.0, centre_velocity = 1.0;
+  const double gradient = 4 * mu * centre_velocity / (radius * radius);
+  const int per_diameter = 16;
+  const double h = 2 * radius / per_diameter;
+  const int ny = per_diameter + 6;  // the pipe plus 3 cells each side
+  const double half = 0.5 * ny * h;
+  fluid::FluidModel m;
+  m.axes = {uniform(0, length, static_cast<int>(std::lround(length / h)), false),
+            uniform(-half, half, ny, false), uniform(-half, half, ny, false)};
+  m.density = 1;
+  m.viscosity = mu;
+  m.boundaries[0].kind = m.boundaries[1].kind = fluid::BoundaryKind::kPressure;
+  m.boundaries[0].pressure = gradient * length;
+  m.boundaries[1].pressure = 0;
+  m.settings.ghost_width = 3;
+  m.settings.poisson_pc = fluid::PoissonPreconditioner::kBoomerAmg;
+  fluid::FluidSolver solver(m, fluid::Communicator::kSelf);
+  ib::Body pipe;
+  pipe.name = "pipe";
+  pipe.kind = ib::SurfaceKind::kLumen;
+  pipe.surface = mesh::make_cylinder_surface(Eigen::Vector3d(-1, 0, 0), Eigen::Vector3d(1, 0, 0),
+                                             radius, length + 2, 256, 8, false);
+  ib::ImmersedBoundary bodies(m.axes, solver.layout(), {pipe});
+  solver.set_immersed(bodies.constraints());
+  solver.initialize(0);
+  for (int k = 0; k < 3000; ++k) {
+    const auto st = solver.step(0.5 * h);
+    if (st.max_change < 1e-5) break;
+  }
+  const auto s = solver.sample({Eigen::Vector3d(0.5 * length, 0, 0)});
+  const double inflow = -solver.outflow(fluid::Side::kXmin);
+  const double outflow = solver.outflow(fluid::Side::kXmax);
+  const double exact_rate = kPi * gradient * std::pow(radius, 4) / (8 * mu);
+  std::printf("pipe: centreline %.5f (exact %.5f), inflow %.6f outflow %.6f (exact %.6f)\n",
+              s[0][0], centre_velocity, inflow, outflow, exact_rate);
+  EXPECT_NEAR(s[0][0], centre_velocity, 0.02 * centre_velocity);
+  EXPECT_NEAR(outflow, inflow, 0.005 * inflow);
+}
