@@ -10,4 +10,5 @@ target_link_libraries(valvesim_bench_fluid PRIVATE valvesim_fluid nlohmann_json:
 
 add_executable(valvesim_bench_ib ib_level_set_bench.cpp)
 valvesim_target_defaults(valvesim_bench_ib)
-target_link_libraries(valvesim_bench_ib PRIVATE valvesim_ib valvesim_mesh)
+target_link_libraries(valvesim_bench_ib PRIVATE valvesim_ib valvesim_mesh valvesim_fluid
+                      PkgConfig::PETSC MPI::MPI_CXX)

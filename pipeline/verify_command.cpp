@@ -9,13 +9,15 @@
 #include "common/io/atomic_file.hpp"
 #include "pipeline/process.hpp"
 #include "solver/fluid/verify/fluid_verification.hpp"
+#include "solver/fluid/verify/ib_verification.hpp"
 #include "solver/solid/verify/solid_verification.hpp"
 
 namespace valvesim {
 
 std::vector<SuiteInfo> verification_suites() {
   return {{"solid", solid::solid_verification_cases(), solid::run_solid_verification},
-          {"fluid", fluid::fluid_verification_cases(), fluid::run_fluid_verification}};
+          {"fluid", fluid::fluid_verification_cases(), fluid::run_fluid_verification},
+          {"ib", fluid::ib_verification_cases(), fluid::run_ib_verification}};
 }
 
 int run_verify(const std::string& suite, const VerifyOptions& options,

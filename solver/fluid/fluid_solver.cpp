@@ -251,7 +251,8 @@ struct FluidSolver::Impl {
   double divergence(const std::array<Field3, 3>& uu, const Index& i) const;
   double reduce_sum(double v) const;
   double reduce_max(double v) const;
-  int solve(KSP ksp, Vec b, Vec x, const char* what, double* residual);
+  /// `floor`: the round-off level of b (a breakdown with a residual near it is convergence).
+  int solve(KSP ksp, Vec b, Vec x, const char* what, double* residual, double floor = 0);
 };
 
 FluidSolver::Impl::Impl(FluidModel m, Communicator c)
@@ -848,7 +849,8 @@ void FluidSolver::Impl::build_helmholtz(double dt) {
   helmholtz_dt = dt;
 }
 
-int FluidSolver::Impl::solve(KSP ksp, Vec b, Vec x, const char* what, double* residual) {
+int FluidSolver::Impl::solve(KSP ksp, Vec b, Vec x, const char* what, double* residual,
+                             double floor) {
   VS_PETSC(KSPSolve(ksp, b, x));
   KSPConvergedReason reason;
   VS_PETSC(KSPGetConvergedReason(ksp, &reason));
@@ -858,13 +860,13 @@ int FluidSolver::Impl::solve(KSP ksp, Vec b, Vec x, const char* what, double* re
   VS_PETSC(KSPGetResidualNorm(ksp, &rn));
   if (residual) *residual = rn;
   if (reason == KSP_DIVERGED_BREAKDOWN || reason == KSP_DIVERGED_INDEFINITE_PC ||
-      reason == KSP_DIVERGED_BREAKDOWN_BICG) {
+      reason == KSP_DIVERGED_INDEFINITE_MAT || reason == KSP_DIVERGED_BREAKDOWN_BICG) {
     // A Krylov breakdown at round-off level (the residual already within a small factor of
     // the requested tolerance) is convergence, not failure.
     PetscReal rtol = 0, atol = 0, bnorm = 0;
     VS_PETSC(KSPGetTolerances(ksp, &rtol, &atol, nullptr, nullptr));
     VS_PETSC(VecNorm(b, NORM_2, &bnorm));
-    if (rn <= 100 * std::max(atol, rtol * bnorm)) {
+    if (rn <= 100 * std::max({atol, rtol * bnorm, floor})) {
       log::debug(
           "{} solve: Krylov breakdown at round-off (residual {:.3e}, |b| {:.3e}), "
           "accepted",
@@ -918,6 +920,7 @@ void FluidSolver::Impl::project(double dt, StepStats& st) {
   VS_PETSC(DMDAVecGetArray(ghosted[3], rhs_p, &r.a));
   const Box b = box_of(ghosted[3]);
   long cell = 0;
+  double roundoff2 = 0;
   for_box(b.lo, b.hi, [&](const Index& i) {
     if (!active_cell[cell++]) {
       r(i) = 0;
@@ -926,6 +929,10 @@ void FluidSolver::Impl::project(double dt, StepStats& st) {
     double vol = 1;
     for (int d = 0; d < 3; ++d) vol *= ax[d].w(i[d]);
     double val = -vol * divergence(uu, i) / dt;
+    double terms = 0;  // size of the fluxes whose sum is val: its round-off scale
+    for (int d = 0; d < 3; ++d)
+      terms += (std::abs(uu[d](shifted(i, d, 1))) + std::abs(uu[d](i))) * vol / ax[d].w(i[d]);
+    roundoff2 += terms * terms / (dt * dt);
     for (int d = 0; d < 3; ++d) {
       if (ax[d].periodic) continue;
       for (int hi = 0; hi < 2; ++hi) {
@@ -954,7 +961,9 @@ void FluidSolver::Impl::project(double dt, StepStats& st) {
     VS_PETSC(VecDestroy(&res));
     if (rn > bn) VS_PETSC(VecSet(phi, 0.0));
   }
-  st.poisson_iterations = solve(ksp_poisson, rhs_p, phi, "pressure Poisson", &st.poisson_residual);
+  const double floor = 1e-15 * std::sqrt(reduce_sum(roundoff2));
+  st.poisson_iterations =
+      solve(ksp_poisson, rhs_p, phi, "pressure Poisson", &st.poisson_residual, floor);
   update_cell_ghosts(phi, phi_local, true, phib);
   Field3 ph;
   VS_PETSC(DMDAVecGetArrayRead(ghosted[3], phi_local, &ph.a));
@@ -1057,6 +1066,9 @@ int FluidSolver::rank() const { return impl_->rank; }
 int FluidSolver::ranks() const { return impl_->size; }
 void FluidSolver::broadcast_from_root(double* values, int count) const {
   MPI_Bcast(values, count, MPI_DOUBLE, 0, impl_->comm);
+}
+void FluidSolver::sum_over_ranks(double* values, int count) const {
+  MPI_Allreduce(MPI_IN_PLACE, values, count, MPI_DOUBLE, MPI_SUM, impl_->comm);
 }
 
 void FluidSolver::initialize(double t0) {
@@ -1551,8 +1563,17 @@ void write_h5_atomically(MPI_Comm comm, const std::filesystem::path& path, int r
 
 }  // namespace
 
-void FluidSolver::write_fields(const std::filesystem::path& h5) const {
+void FluidSolver::write_fields(
+    const std::filesystem::path& h5,
+    const std::vector<std::pair<std::string, std::vector<double>>>& extra) const {
   Impl& m = *impl_;
+  const long owned_cells = layout().owned[3].size();
+  for (const auto& [name, values] : extra) {
+    if (static_cast<long>(values.size()) != owned_cells) {
+      throw Error(fmt::format("output field '{}' has {} values for {} owned cells", name,
+                              values.size(), owned_cells));
+    }
+  }
   m.update_velocity_ghosts(m.time);
   // Cell-centred velocity, vorticity, Q and pressure.
   Vec vel, vort, q, pressure;
@@ -1612,6 +1633,16 @@ void FluidSolver::write_fields(const std::filesystem::path& h5) const {
     view_named(v, pressure, "pressure");
     view_named(v, vort, "vorticity");
     view_named(v, q, "q_criterion");
+    for (const auto& [name, values] : extra) {
+      Vec e;
+      VS_PETSC(VecDuplicate(q, &e));
+      PetscScalar* a = nullptr;
+      VS_PETSC(VecGetArray(e, &a));
+      std::copy(values.begin(), values.end(), a);
+      VS_PETSC(VecRestoreArray(e, &a));
+      view_named(v, e, name.c_str());
+      VecDestroy(&e);
+    }
     VS_PETSC(PetscViewerHDF5PopGroup(v));
     const double t = m.time;
     VS_PETSC(PetscViewerHDF5WriteAttribute(v, "/fields", "time", PETSC_DOUBLE, &t));

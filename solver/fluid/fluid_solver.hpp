@@ -87,6 +87,8 @@ class FluidSolver {
   int ranks() const;
   /// Overwrites `values` on every rank with rank 0's values.
   void broadcast_from_root(double* values, int count) const;
+  /// Replaces `values` on every rank by their sum over the ranks.
+  void sum_over_ranks(double* values, int count) const;
 
   /// Flow rate through a box face [m^3/s], positive out of the domain.
   double outflow(Side s) const;
@@ -106,7 +108,11 @@ class FluidSolver {
 
   /// Cell-centred fields (velocity, pressure, vorticity, Q-criterion) and the node
   /// coordinates to an HDF5 file (parallel; written to a temporary name, then renamed).
-  void write_fields(const std::filesystem::path& h5) const;
+  /// `extra`: further cell-centred scalars (e.g. the immersed bodies' level set), each with
+  /// one value per owned cell in the order of layout().owned[3] (x fastest).
+  void write_fields(
+      const std::filesystem::path& h5,
+      const std::vector<std::pair<std::string, std::vector<double>>>& extra = {}) const;
   /// Everything needed to continue bitwise on the same rank count, plus named scalars of
   /// the caller (e.g. Windkessel states) stored as attributes of /state.
   void write_checkpoint(const std::filesystem::path& h5,

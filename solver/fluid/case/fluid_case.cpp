@@ -81,7 +81,7 @@ struct FluidCase::PressureFormula {
 };
 
 struct FluidCase::Outputs {
-  std::unique_ptr<io::CsvWriter> probes, planes, steps;
+  std::unique_ptr<io::CsvWriter> probes, planes, steps, bodies;
   std::unique_ptr<io::XdmfSeriesWriter> xdmf;  // rank 0 only; fields are written by all ranks
 };
 
@@ -258,6 +258,8 @@ FluidCase::FluidCase(const config::Node& fluid, const std::filesystem::path& cas
       "solves by GMRES + Jacobi (rtol {:g})",
       pc, m.settings.poisson.rtol, m.settings.poisson.atol, m.settings.poisson.max_iterations,
       m.settings.helmholtz.rtol);
+  bodies_ = std::make_unique<ImmersedBodies>(fluid.list("bodies"), case_file);
+  bodies_->configure(m);
   solver_ = std::make_unique<FluidSolver>(std::move(m), options_.comm);
 }
 
@@ -292,6 +294,7 @@ void FluidCase::run() {
 
   const std::string restart = node_.string("restart_from");
   if (restart.empty()) {
+    bodies_->attach(s, 0.0);
     s.initialize(0.0);
   } else {
     const auto path = relative_to(case_file_, restart);
@@ -307,6 +310,7 @@ void FluidCase::run() {
     }
     log::info("fluid: continuing from {} at t = {:.6g} s (step {})", path.string(), s.time(),
               s.step_count());
+    bodies_->attach(s, s.time());
   }
   for (auto& wk : windkessels_) {
     if (restart.empty()) wk->flow = s.outflow(Side(wk->side));
@@ -333,6 +337,13 @@ void FluidCase::run() {
                                        "max_divergence",
                                        "max_du_dt [m/s^2]"};
       outputs_->steps = std::make_unique<io::CsvWriter>(output_folder_ / "steps.csv", cols);
+      if (!bodies_->empty()) {
+        std::vector<std::string> bc = {"t [s]"};
+        for (const auto& b : node_.list("bodies"))
+          for (const char* q : {"Fx [N]", "Fy [N]", "Fz [N]", "Mx [N m]", "My [N m]", "Mz [N m]"})
+            bc.push_back(b.string("name") + " " + q);
+        outputs_->bodies = std::make_unique<io::CsvWriter>(output_folder_ / "bodies.csv", bc);
+      }
       if (!probes_.empty()) {
         std::vector<std::string> pc = {"t [s]"};
         for (const auto& p : probes_)
@@ -365,7 +376,16 @@ void FluidCase::run() {
       const int axis = p.string("axis")[0] - 'x';
       pav.push_back(s.plane_average(axis, p.real("position")));
     }
+    if (!bodies_->empty()) loads_ = bodies_->loads(s);
     if (!files || !root) return;
+    if (outputs_->bodies) {
+      std::vector<double> row = {s.time()};
+      for (const auto& l : loads_) {
+        row.insert(row.end(), l.force.data(), l.force.data() + 3);
+        row.insert(row.end(), l.moment.data(), l.moment.data() + 3);
+      }
+      outputs_->bodies->row(row);
+    }
     if (outputs_->probes) {
       std::vector<double> row = {s.time()};
       for (const auto& v : values) row.insert(row.end(), v.data(), v.data() + 4);
@@ -383,7 +403,12 @@ void FluidCase::run() {
     last_field_time = s.time();
     // Named by step number, so a restarted run continues the same series.
     const std::string name = fmt::format("fields_{:06d}.h5", s.step_count());
-    s.write_fields(output_folder_ / name);
+    std::vector<std::pair<std::string, std::vector<double>>> extra;
+    if (!bodies_->empty()) {
+      extra.emplace_back("level_set", bodies_->level_set(s));
+      bodies_->write_surfaces(s, output_folder_, s.step_count(), !restart.empty());
+    }
+    s.write_fields(output_folder_ / name, extra);
     if (root) {
       io::XdmfStep st;
       st.time = s.time();
@@ -395,6 +420,8 @@ void FluidCase::run() {
                        {"pressure", C::kCell, 1, "/fields/pressure"},
                        {"vorticity", C::kCell, 3, "/fields/vorticity"},
                        {"q_criterion", C::kCell, 1, "/fields/q_criterion"}};
+      if (!bodies_->empty())
+        st.attributes.push_back({"level_set", C::kCell, 1, "/fields/level_set"});
       outputs_->xdmf->add_step(st);
     }
   };
@@ -455,6 +482,7 @@ void FluidCase::run() {
       s.boundary(Side(wk->side)).pressure = wk->model.pressure(wk->flow);
     for (auto& pf : pressure_formulas_)
       s.boundary(Side(pf->side)).pressure = pf->pressure(0, 0, 0, s.time() + dt);
+    bodies_->advance(s, s.time() + dt);
     last_ = s.step(dt);
     dt_prev = dt;
     for (auto& wk : windkessels_) {
@@ -505,6 +533,7 @@ void FluidCase::run() {
     outputs_->steps->close();
     if (outputs_->probes) outputs_->probes->close();
     if (outputs_->planes) outputs_->planes->close();
+    if (outputs_->bodies) outputs_->bodies->close();
   }
 }
 

@@ -12,6 +12,7 @@
 
 #include "common/config/node.hpp"
 #include "common/config/schema.hpp"
+#include "solver/fluid/case/immersed_bodies.hpp"
 #include "solver/fluid/fluid_solver.hpp"
 
 namespace valvesim::fluid {
@@ -50,6 +51,12 @@ class FluidCase {
   bool reached_steady_state() const { return steady_; }
   /// Last step's statistics.
   const StepStats& last_step() const { return last_; }
+  /// Force and moment on each immersed body after the last step (empty without bodies).
+  const std::vector<BodyLoad>& body_loads() const { return loads_; }
+  /// Fluid pressure on body `name`'s surface nearest to x (collective).
+  double surface_pressure(const std::string& name, const Eigen::Vector3d& x) {
+    return bodies_->surface_pressure(*solver_, name, x);
+  }
 
  private:
   struct Outputs;
@@ -59,12 +66,14 @@ class FluidCase {
   std::unique_ptr<FluidSolver> solver_;
   std::vector<FluidProbeHistory> probes_;
   StepStats last_;
+  std::vector<BodyLoad> loads_;
   bool steady_ = false;
   std::unique_ptr<Outputs> outputs_;
   struct Windkessel;
   std::vector<std::unique_ptr<Windkessel>> windkessels_;
   struct PressureFormula;
   std::vector<std::unique_ptr<PressureFormula>> pressure_formulas_;
+  std::unique_ptr<ImmersedBodies> bodies_;
 };
 
 }  // namespace valvesim::fluid

@@ -2,6 +2,7 @@
 // unit and help (printed by `valvesim case --print-defaults`). Format and examples:
 // docs/fluid-case-format.md.
 #include "solver/fluid/case/fluid_case.hpp"
+#include "solver/fluid/case/immersed_bodies.hpp"
 
 namespace valvesim::fluid {
 namespace {
@@ -171,6 +172,8 @@ config::Schema fluid_case_schema() {
       .section("time", time, "time stepping", config::required)
       .section("solver", solver, "linear solvers")
       .section("output", output, "results")
+      .list("bodies", body_schema(),
+            "immersed bodies: closed solids, vessel lumens and thin leaflets (sharp interface)")
       .string("restart_from", "", "checkpoint to continue from (relative to the case file)");
   return s;
 }

@@ -13,84 +13,18 @@
 #include "common/core/error.hpp"
 #include "common/core/log.hpp"
 #include "solver/fluid/case/fluid_case.hpp"
+#include "solver/fluid/verify/case_runner.hpp"
 
 namespace valvesim::fluid {
 namespace {
 
 using Records = std::vector<VerificationRecord>;
 using Params = std::map<std::string, std::string>;
+using Runner = CaseRunner;
 constexpr double kPi = std::numbers::pi;
 constexpr const char* kTaylorGreen = "Taylor-Green exact solution (benchmarks.md 2.1)";
 constexpr const char* kEthier = "Ethier & Steinman 1994, IJNMF 19:369 (benchmarks.md 2.2)";
 constexpr const char* kGhia = "Ghia, Ghia & Shin 1982, JCP 48:387, Table I/II (benchmarks.md 2.3)";
-
-config::Schema file_schema() {
-  config::Schema s;
-  s.string("title", "", "one line describing the case")
-      .section("fluid", fluid_case_schema(), "the flow problem", config::required);
-  return s;
-}
-
-class Runner {
- public:
-  explicit Runner(const VerifyOptions& o) : options_(o) {}
-
-  std::unique_ptr<FluidCase> make(const std::string& file, const Params& params,
-                                  const std::string& label,
-                                  Communicator comm = Communicator::kWorld,
-                                  bool files = false) const {
-    const std::filesystem::path path =
-        std::filesystem::path(options_.data_dir) / "fluid" / (file + ".yaml");
-    const std::string text = read_case_text(path.string(), params);
-    const config::Node root = config::parse_string(text, file_schema(), path.string());
-    FluidRunOptions ro;
-    ro.comm = comm;
-    ro.write_files = files || !options_.output_dir.empty();
-    ro.output_folder = output_folder(label);
-    return std::make_unique<FluidCase>(root.section("fluid"), path, ro);
-  }
-  std::unique_ptr<FluidCase> run(const std::string& file, const Params& params,
-                                 const std::string& label) const {
-    auto c = make(file, params, label);
-    c->run();
-    return c;
-  }
-  std::filesystem::path output_folder(const std::string& label) const {
-    if (!options_.output_dir.empty())
-      return std::filesystem::path(options_.output_dir) / "fluid" / label;
-    return std::filesystem::temp_directory_path() /
-           fmt::format("valvesim-verify-fluid-{}", static_cast<long>(getpid())) / label;
-  }
-  bool full() const { return options_.full; }
-
- private:
-  const VerifyOptions& options_;
-};
-
-std::string num(double v) { return fmt::format("{:.17g}", v); }
-
-// A record for "value >= minimum" (observed orders).
-VerificationRecord at_least(std::string name, std::string quantity, double value, double minimum,
-                            std::string source) {
-  VerificationRecord r;
-  r.name = std::move(name);
-  r.quantity = std::move(quantity);
-  r.value = value;
-  r.reference = minimum;
-  r.tolerance = 0;
-  r.rel_error = std::max(0.0, (minimum - value) / minimum);
-  r.pass = value >= minimum;
-  r.source = std::move(source);
-  return r;
-}
-
-VerificationRecord info(std::string name, std::string quantity, double value, double reference,
-                        std::string source) {
-  auto r =
-      make_record(std::move(name), std::move(quantity), value, reference, 1.0, std::move(source));
-  r.informational = true;
-  return r;
-}
 
 // --- Taylor-Green ----------------------------------------------------------------------
 VectorField taylor_green_exact(double nu) {
@@ -382,7 +316,7 @@ std::vector<std::string> fluid_verification_cases() {
 }
 
 std::vector<VerificationRecord> run_fluid_verification(const VerifyOptions& options) {
-  const Runner runner(options);
+  const Runner runner(options, "fluid");
   std::vector<VerificationCase> cases;
   for (const auto& [name, run] : registry())
     cases.emplace_back(name, [&runner, run = run] { return run(runner); });

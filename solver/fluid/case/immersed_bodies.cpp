@@ -1,0 +1,533 @@
+#include "solver/fluid/case/immersed_bodies.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "common/core/error.hpp"
+#include "common/core/expression.hpp"
+#include "common/core/log.hpp"
+#include "common/io/pvd_writer.hpp"
+#include "common/mesh/surface_mesh.hpp"
+#include "solver/ib/immersed_boundary.hpp"
+#include "solver/ib/traction.hpp"
+
+namespace valvesim::fluid {
+
+namespace {
+
+using config::Range;
+using config::Schema;
+
+Eigen::Vector3d vec3(const config::Node& n, const std::string& key) {
+  const auto& v = n.real_vector(key);
+  return {v[0], v[1], v[2]};
+}
+
+std::filesystem::path relative_to(const std::filesystem::path& case_file, const std::string& p) {
+  const std::filesystem::path path(p);
+  return path.is_absolute() ? path : case_file.parent_path() / path;
+}
+
+Expression time_formula(const config::Node& n, const std::string& key) {
+  Expression e(n.string(key), n.where(key));
+  if (e.depends_on_position()) {
+    throw Error("this formula may depend on t only", n.where(key),
+                "remove x, y and z from the formula");
+  }
+  return e;
+}
+
+mesh::SurfaceMesh read_shape(const config::Node& s, const std::filesystem::path& case_file) {
+  const std::string& type = s.alternative();
+  if (type == "file") {
+    return mesh::read_surface(relative_to(case_file, s.string("path")).string());
+  }
+  if (type == "sphere") {
+    return mesh::make_sphere_surface(vec3(s, "center"), s.real("radius"),
+                                     static_cast<int>(s.integer("subdivisions")));
+  }
+  if (type == "cylinder" || type == "tube") {
+    return mesh::make_cylinder_surface(vec3(s, "base"), vec3(s, "axis"), s.real("radius"),
+                                       s.real("length"), static_cast<int>(s.integer("segments")),
+                                       static_cast<int>(s.integer("rings")), type == "cylinder");
+  }
+  return mesh::make_plate_surface(vec3(s, "origin"), vec3(s, "edge_u"), vec3(s, "edge_v"),
+                                  static_cast<int>(s.integer("nu")),
+                                  static_cast<int>(s.integer("nv")));
+}
+
+}  // namespace
+
+config::Schema body_schema() {
+  Schema file, sphere, cylinder, plate;
+  file.string("path", config::required,
+              "surface file (.stl, .vtp, .vtu or .msh), relative to the case file");
+  sphere.real_vector("center", std::vector<double>{0, 0, 0}, 3, "m", "centre")
+      .real("radius", config::required, "m", "radius", Range::positive())
+      .integer("subdivisions", 4, "icosphere refinement (20 * 4^s triangles)", {0, 9});
+  cylinder.real_vector("base", std::vector<double>{0, 0, 0}, 3, "m", "centre of the first end")
+      .real_vector("axis", std::vector<double>{0, 0, 1}, 3, "", "direction of the axis")
+      .real("radius", config::required, "m", "radius", Range::positive())
+      .real("length", config::required, "m", "length along the axis", Range::positive())
+      .integer("segments", 128, "segments around", {3, 1000000})
+      .integer("rings", 1, "segments along", {1, 1000000});
+  plate.real_vector("origin", config::required, 3, "m", "first corner")
+      .real_vector("edge_u", config::required, 3, "m", "first edge (vector)")
+      .real_vector("edge_v", config::required, 3, "m", "second edge (vector)")
+      .integer("nu", 16, "divisions along edge_u", {1, 1000000})
+      .integer("nv", 16, "divisions along edge_v", {1, 1000000});
+  Schema surface;
+  surface.one_of("type", "where the surface comes from",
+                 {{"file", file},
+                  {"sphere", sphere},
+                  {"cylinder", cylinder},
+                  {"tube", cylinder},
+                  {"plate", plate}});
+  Schema fixed, rigid, deforming, state;
+  fixed
+      .string("u", "0",
+              "x velocity of the surface in place [m/s], formula of x, y, z, t: a surface "
+              "sliding along itself, e.g. a cylinder turning about its own axis")
+      .string("v", "0", "y velocity of the surface in place [m/s]")
+      .string("w", "0", "z velocity of the surface in place [m/s]");
+  rigid
+      .real_vector("center", std::vector<double>{0, 0, 0}, 3, "m",
+                   "point the rotation turns about (moves with the translation)")
+      .string("x", "0", "translation along x [m], formula of t")
+      .string("y", "0", "translation along y [m], formula of t")
+      .string("z", "0", "translation along z [m], formula of t")
+      .real_vector("axis", std::vector<double>{0, 0, 1}, 3, "", "rotation axis")
+      .string("angle", "0", "rotation angle about the axis [rad], formula of t");
+  state.real("time", config::required, "s", "time of this state")
+      .string("path", config::required,
+              "surface file with the same vertices and triangles as the body, relative to the "
+              "case file");
+  deforming.list("states", state, "surfaces at increasing times (linear in between)",
+                 config::required);
+  Schema motion;
+  motion.one_of("type", "how the body moves",
+                {{"fixed", fixed}, {"rigid", rigid}, {"deforming", deforming}});
+  Schema output;
+  output.boolean("surfaces", true, "write the surface with its traction fields (.vtp series)")
+      .real_vector("moment_center", std::vector<double>{0, 0, 0}, 3, "m",
+                   "point the moment is taken about");
+  Schema b;
+  b.string("name", config::required, "body name (files and CSV columns)")
+      .string("kind", "solid",
+              "solid: a closed body, fluid outside; lumen: a vessel wall, fluid inside (may be "
+              "cut by the box faces); thin: an open surface such as a leaflet, fluid on both "
+              "sides",
+              {"solid", "lumen", "thin"})
+      .real("thickness", 0.0, "m",
+            "thin: numerical thickness (0: two cells; give at least two cells)",
+            Range::non_negative())
+      .section("surface", surface, "the surface", config::required)
+      .section("motion", motion, "motion (left out: fixed)", config::optional)
+      .section("output", output, "what is written for this body");
+  return b;
+}
+
+struct ImmersedBodies::Impl {
+  struct Entry {
+    std::string name;
+    ib::SurfaceKind kind = ib::SurfaceKind::kSolid;
+    double thickness = 0;
+    mesh::SurfaceMesh reference;  // at t = 0 (rigid) / first state (deforming)
+    std::string motion = "fixed";
+    // rigid
+    Eigen::Vector3d center = Eigen::Vector3d::Zero(), axis = Eigen::Vector3d::UnitZ();
+    std::vector<Expression> translation;
+    std::vector<Expression> angle;  // 0 or 1 entries
+    // fixed with a sliding surface velocity (empty: at rest)
+    std::vector<Expression> sliding;
+    // deforming
+    std::vector<double> times;
+    std::vector<Eigen::Matrix3Xd> states;
+    bool write_surface = true;
+    Eigen::Vector3d moment_center = Eigen::Vector3d::Zero();
+    std::unique_ptr<io::PvdWriter> pvd;
+  };
+  std::vector<Entry> entries;
+  std::unique_ptr<ib::ImmersedBoundary> ib;
+  Eigen::Vector2d timing = Eigen::Vector2d::Zero();
+
+  Eigen::Vector3d displacement(const Entry& e, double t) const {
+    return {e.translation[0](0, 0, 0, t), e.translation[1](0, 0, 0, t),
+            e.translation[2](0, 0, 0, t)};
+  }
+  double angle(const Entry& e, double t) const { return e.angle[0](0, 0, 0, t); }
+
+  /// Vertices and vertex velocities of entry e at time t.
+  std::pair<Eigen::Matrix3Xd, Eigen::Matrix3Xd> placement(const Entry& e, double t) const {
+    if (e.motion == "rigid") {
+      const Eigen::Matrix3d rot = Eigen::AngleAxisd(angle(e, t), e.axis).toRotationMatrix();
+      const Eigen::Vector3d d = displacement(e, t);
+      Eigen::Matrix3Xd x =
+          (rot * (e.reference.points.colwise() - e.center)).colwise() + (e.center + d);
+      Eigen::Matrix3Xd v(3, x.cols());
+      const auto field = rigid_field(e, t);
+      for (Eigen::Index k = 0; k < x.cols(); ++k) v.col(k) = field(x.col(k));
+      return {x, v};
+    }
+    if (e.motion == "deforming") {
+      const auto& ts = e.times;
+      if (t <= ts.front()) return {e.states.front(), Eigen::Matrix3Xd::Zero(3, e.states[0].cols())};
+      if (t >= ts.back()) return {e.states.back(), Eigen::Matrix3Xd::Zero(3, e.states[0].cols())};
+      const auto k =
+          static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), t) - ts.begin()) - 1;
+      const double w = (t - ts[k]) / (ts[k + 1] - ts[k]);
+      return {(1 - w) * e.states[k] + w * e.states[k + 1],
+              (e.states[k + 1] - e.states[k]) / (ts[k + 1] - ts[k])};
+    }
+    return {e.reference.points, {}};
+  }
+
+  /// The velocity field a body's surface has at time t (empty: use vertex velocities).
+  std::function<Eigen::Vector3d(const Eigen::Vector3d&)> surface_field(const Entry& e,
+                                                                       double t) const {
+    if (e.motion == "rigid") return rigid_field(e, t);
+    if (!e.sliding.empty()) {
+      const auto u = e.sliding;
+      return [u, t](const Eigen::Vector3d& x) -> Eigen::Vector3d {
+        return {u[0](x[0], x[1], x[2], t), u[1](x[0], x[1], x[2], t), u[2](x[0], x[1], x[2], t)};
+      };
+    }
+    return {};
+  }
+
+  /// The rigid-motion velocity field at time t: V + omega x (x - c(t)), rates by central
+  /// differences of the formulas.
+  std::function<Eigen::Vector3d(const Eigen::Vector3d&)> rigid_field(const Entry& e,
+                                                                     double t) const {
+    const double h = 1e-6 * std::max(1.0, std::abs(t));
+    const Eigen::Vector3d vel = (displacement(e, t + h) - displacement(e, t - h)) / (2 * h);
+    const Eigen::Vector3d omega = (angle(e, t + h) - angle(e, t - h)) / (2 * h) * e.axis;
+    const Eigen::Vector3d c = e.center + displacement(e, t);
+    return [vel, omega, c](const Eigen::Vector3d& x) -> Eigen::Vector3d {
+      return vel + omega.cross(x - c);
+    };
+  }
+};
+
+ImmersedBodies::ImmersedBodies(const std::vector<config::Node>& bodies,
+                               const std::filesystem::path& case_file)
+    : impl_(std::make_unique<Impl>()) {
+  std::map<std::string, int> names;
+  for (const auto& b : bodies) {
+    Impl::Entry e;
+    e.name = b.string("name");
+    if (names[e.name]++ > 0) {
+      throw Error(fmt::format("two bodies are named '{}'", e.name), b.where("name"),
+                  "give each body its own name");
+    }
+    const std::string& kind = b.string("kind");
+    e.kind = kind == "solid"   ? ib::SurfaceKind::kSolid
+             : kind == "lumen" ? ib::SurfaceKind::kLumen
+                               : ib::SurfaceKind::kThin;
+    e.thickness = b.real("thickness");
+    if (e.kind != ib::SurfaceKind::kThin && e.thickness > 0) {
+      throw Error("only thin bodies have a thickness", b.where("thickness"),
+                  "remove `thickness`, or make the body `kind: thin`");
+    }
+    const auto s = b.section("surface");
+    e.reference = read_shape(s, case_file);
+    if (e.kind == ib::SurfaceKind::kSolid && !mesh::is_closed(e.reference)) {
+      throw Error(fmt::format("the surface of solid body '{}' is not closed", e.name),
+                  b.where("kind"),
+                  "close the surface (every edge shared by two triangles), or use kind: lumen "
+                  "for a vessel cut by the box faces, or kind: thin for an open surface");
+    }
+    if (e.kind == ib::SurfaceKind::kSolid) mesh::orient_outward(e.reference);
+    e.motion = b.has("motion") ? b.section("motion").alternative() : "fixed";
+    if (e.motion == "fixed" && b.has("motion")) {
+      const auto m = b.section("motion");
+      if (m.string("u") != "0" || m.string("v") != "0" || m.string("w") != "0") {
+        for (const char* k : {"u", "v", "w"}) e.sliding.emplace_back(m.string(k), m.where(k));
+      }
+    }
+    if (e.motion == "rigid") {
+      const auto m = b.section("motion");
+      e.center = vec3(m, "center");
+      e.axis = vec3(m, "axis");
+      if (!(e.axis.norm() > 0)) {
+        throw Error("the rotation axis is zero", m.where("axis"), "give a non-zero axis");
+      }
+      e.axis.normalize();
+      for (const char* k : {"x", "y", "z"}) e.translation.push_back(time_formula(m, k));
+      e.angle.push_back(time_formula(m, "angle"));
+    } else if (e.motion == "deforming") {
+      const auto m = b.section("motion");
+      for (const auto& st : m.list("states")) {
+        const double t = st.real("time");
+        if (!e.times.empty() && !(t > e.times.back())) {
+          throw Error("the state times must increase", st.where("time"),
+                      "list the states in increasing time");
+        }
+        const auto surf = mesh::read_surface(relative_to(case_file, st.string("path")).string());
+        if (surf.triangles != e.reference.triangles && !e.states.empty()) {
+          throw Error(
+              fmt::format("state '{}' has other triangles than the first state", st.string("path")),
+              st.where("path"), "give every state with the same vertices and triangles");
+        }
+        if (e.states.empty()) {
+          if (surf.points.cols() != e.reference.points.cols() ||
+              surf.triangles != e.reference.triangles) {
+            throw Error(fmt::format("state '{}' does not have the body's vertices and triangles",
+                                    st.string("path")),
+                        st.where("path"),
+                        "give the states with the connectivity of the body's surface");
+          }
+        }
+        e.times.push_back(t);
+        e.states.push_back(surf.points);
+      }
+      if (e.states.size() < 2) {
+        throw Error("a deforming body needs at least two states", m.where("states"),
+                    "give the surface at two or more times");
+      }
+    }
+    const auto o = b.section("output");
+    e.write_surface = o.boolean("surfaces");
+    e.moment_center = vec3(o, "moment_center");
+    impl_->entries.push_back(std::move(e));
+  }
+}
+
+ImmersedBodies::~ImmersedBodies() = default;
+
+bool ImmersedBodies::empty() const { return impl_->entries.empty(); }
+
+void ImmersedBodies::configure(FluidModel& model) const {
+  if (!empty()) model.settings.ghost_width = std::max(model.settings.ghost_width, 3);
+}
+
+void ImmersedBodies::attach(FluidSolver& solver, double t) {
+  Impl& m = *impl_;
+  if (m.entries.empty()) return;
+  std::vector<ib::Body> bodies;
+  for (const auto& e : m.entries) {
+    ib::Body b;
+    b.name = e.name;
+    b.kind = e.kind;
+    b.half_thickness = 0.5 * e.thickness;
+    b.surface = e.reference;
+    auto [x, v] = m.placement(e, t);
+    b.surface.points = x;
+    b.vertex_velocity = v;
+    b.velocity_field = m.surface_field(e, t);
+    bodies.push_back(std::move(b));
+  }
+  m.ib = std::make_unique<ib::ImmersedBoundary>(solver.model().axes, solver.layout(),
+                                                std::move(bodies));
+  solver.set_immersed(m.ib->constraints());
+  m.timing = {m.ib->timing().level_set, m.ib->timing().constraints};
+  for (std::size_t k = 0; k < m.entries.size(); ++k) {
+    const auto& e = m.entries[k];
+    log::info("fluid: body '{}' ({}, {} triangles, {}{})", e.name,
+              e.kind == ib::SurfaceKind::kSolid   ? "solid"
+              : e.kind == ib::SurfaceKind::kLumen ? "lumen"
+                                                  : "thin",
+              e.reference.num_triangles(), e.motion,
+              e.kind == ib::SurfaceKind::kThin
+                  ? fmt::format(", numerical thickness {:.3g} m", 2 * m.ib->half_thickness(k))
+                  : std::string());
+  }
+}
+
+void ImmersedBodies::advance(FluidSolver& solver, double t) {
+  Impl& m = *impl_;
+  if (!m.ib) return;
+  bool moved = false;
+  for (std::size_t k = 0; k < m.entries.size(); ++k) {
+    const auto& e = m.entries[k];
+    if (e.motion == "fixed") {
+      if (e.sliding.empty()) continue;
+      m.ib->set_velocity_field(k, m.surface_field(e, t));  // same geometry, new velocities
+      moved = true;
+      continue;
+    }
+    auto [x, v] = m.placement(e, t);
+    m.ib->move_body(k, x, v);
+    if (e.motion == "rigid") m.ib->set_velocity_field(k, m.rigid_field(e, t));
+    moved = true;
+  }
+  if (!moved) return;
+  solver.set_immersed(m.ib->constraints());
+  m.timing = {m.ib->timing().level_set, m.ib->timing().constraints};
+}
+
+namespace {
+
+struct Evaluated {
+  std::vector<ib::SurfaceTractions> tractions;
+};
+
+Evaluated evaluate(const ib::ImmersedBoundary& boundary, const FluidSolver& solver,
+                   const std::vector<Eigen::Vector3d>& centers) {
+  const auto fields = solver.local_fields();
+  const auto layout = solver.layout();
+  ib::FlowView view;
+  view.axes = &solver.model().axes;
+  view.layout = &layout;
+  view.constraints = &solver.immersed();
+  view.values = &fields.values;
+  view.viscosity = solver.model().viscosity;
+  view.density = solver.model().density;
+  Evaluated out;
+  for (std::size_t k = 0; k < boundary.bodies().size(); ++k) {
+    ib::TractionOptions o;
+    o.moment_center = centers[k];
+    out.tractions.push_back(
+        ib::compute_tractions(view, boundary.bodies()[k], boundary.half_thickness(k), o));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<BodyLoad> ImmersedBodies::loads(const FluidSolver& solver) {
+  Impl& m = *impl_;
+  std::vector<BodyLoad> out;
+  if (!m.ib) return out;
+  std::vector<Eigen::Vector3d> centers;
+  for (const auto& e : m.entries) centers.push_back(e.moment_center);
+  const auto ev = evaluate(*m.ib, solver, centers);
+  std::vector<double> sums;
+  for (const auto& t : ev.tractions) {
+    sums.insert(sums.end(), t.force.data(), t.force.data() + 3);
+    sums.insert(sums.end(), t.moment.data(), t.moment.data() + 3);
+  }
+  solver.sum_over_ranks(sums.data(), static_cast<int>(sums.size()));
+  for (std::size_t k = 0; k < m.entries.size(); ++k) {
+    BodyLoad l;
+    l.name = m.entries[k].name;
+    l.force = Eigen::Vector3d(sums[6 * k], sums[6 * k + 1], sums[6 * k + 2]);
+    l.moment = Eigen::Vector3d(sums[6 * k + 3], sums[6 * k + 4], sums[6 * k + 5]);
+    out.push_back(l);
+  }
+  return out;
+}
+
+void ImmersedBodies::write_surfaces(const FluidSolver& solver, const std::filesystem::path& folder,
+                                    long step, bool resume) {
+  Impl& m = *impl_;
+  if (!m.ib) return;
+  std::vector<Eigen::Vector3d> centers;
+  for (const auto& e : m.entries) centers.push_back(e.moment_center);
+  const auto ev = evaluate(*m.ib, solver, centers);
+  for (std::size_t k = 0; k < m.entries.size(); ++k) {
+    auto& e = m.entries[k];
+    if (!e.write_surface) continue;
+    const auto& tr = ev.tractions[k];
+    const auto nt = static_cast<Eigen::Index>(m.ib->bodies()[k].surface.num_triangles());
+    // Each triangle is evaluated by exactly one rank: the sum merges the parts.
+    std::vector<double> merged(static_cast<std::size_t>(nt) * 10, 0.0);
+    for (int side = 0; side < 2; ++side) {
+      for (Eigen::Index t = 0; t < nt; ++t) {
+        if (!tr.valid[side][static_cast<std::size_t>(t)]) continue;
+        for (int c = 0; c < 3; ++c)
+          merged[static_cast<std::size_t>(t * 10 + side * 4 + c)] = tr.traction[side](c, t);
+        merged[static_cast<std::size_t>(t * 10 + side * 4 + 3)] = tr.pressure[side][t];
+        merged[static_cast<std::size_t>(t * 10 + 8 + side)] = 1;
+      }
+    }
+    solver.sum_over_ranks(merged.data(), static_cast<int>(merged.size()));
+    if (solver.rank() != 0) continue;
+    mesh::SurfaceFields f;
+    for (int side = 0; side < 2; ++side) {
+      if (e.kind == ib::SurfaceKind::kSolid && side == 1) continue;  // inside: no fluid
+      if (e.kind == ib::SurfaceKind::kLumen && side == 0) continue;  // outside: no fluid
+      Eigen::MatrixXd trac(3, nt), pres(1, nt), valid(1, nt);
+      for (Eigen::Index t = 0; t < nt; ++t) {
+        for (int c = 0; c < 3; ++c)
+          trac(c, t) = merged[static_cast<std::size_t>(t * 10 + side * 4 + c)];
+        pres(0, t) = merged[static_cast<std::size_t>(t * 10 + side * 4 + 3)];
+        valid(0, t) = merged[static_cast<std::size_t>(t * 10 + 8 + side)];
+      }
+      const std::string suffix =
+          e.kind == ib::SurfaceKind::kThin ? (side == 0 ? "_front" : "_back") : "";
+      f.cell_data["traction" + suffix] = trac;
+      f.cell_data["pressure" + suffix] = pres;
+      f.cell_data["evaluated" + suffix] = valid;
+    }
+    const auto file = folder / fmt::format("body_{}_{:06d}.vtp", e.name, step);
+    mesh::write_surface_vtp(file.string(), m.ib->bodies()[k].surface, f);
+    if (!e.pvd) {
+      const auto pvd = folder / fmt::format("body_{}.pvd", e.name);
+      e.pvd = std::make_unique<io::PvdWriter>(resume ? io::PvdWriter::resume(pvd, solver.time())
+                                                     : io::PvdWriter(pvd));
+    }
+    if (e.pvd->entries().empty() || e.pvd->entries().back().time < solver.time())
+      e.pvd->add(solver.time(), file);
+  }
+}
+
+double ImmersedBodies::surface_pressure(const FluidSolver& solver, const std::string& name,
+                                        const Eigen::Vector3d& x) {
+  Impl& m = *impl_;
+  std::size_t k = 0;
+  while (k < m.entries.size() && m.entries[k].name != name) ++k;
+  if (!m.ib || k == m.entries.size()) {
+    throw Error(fmt::format("there is no body named '{}'", name), {},
+                "use the name of one of the case's bodies");
+  }
+  std::vector<Eigen::Vector3d> centers;
+  for (const auto& e : m.entries) centers.push_back(e.moment_center);
+  const auto ev = evaluate(*m.ib, solver, centers);
+  const auto& surface = m.ib->bodies()[k].surface;
+  const auto& tr = ev.tractions[k];
+  // The nearest evaluated triangle over all ranks: (distance, pressure) reduced by min.
+  double best = std::numeric_limits<double>::infinity(), value = 0;
+  for (std::size_t t = 0; t < surface.num_triangles(); ++t) {
+    for (int side = 0; side < 2; ++side) {
+      if (!tr.valid[side][t]) continue;
+      const auto& tri = surface.triangles[t];
+      const Eigen::Vector3d c =
+          (surface.points.col(tri[0]) + surface.points.col(tri[1]) + surface.points.col(tri[2])) /
+          3.0;
+      const double d = (c - x).norm();
+      if (d < best) {
+        best = d;
+        value = tr.pressure[side][static_cast<Eigen::Index>(t)];
+      }
+    }
+  }
+  // Gather (distance, value) of every rank and take the nearest (each triangle has one owner).
+  std::vector<double> all(static_cast<std::size_t>(solver.ranks()) * 2, 0.0);
+  all[static_cast<std::size_t>(solver.rank()) * 2] = best;
+  all[static_cast<std::size_t>(solver.rank()) * 2 + 1] = value;
+  solver.sum_over_ranks(all.data(), static_cast<int>(all.size()));
+  double out = 0;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (int r = 0; r < solver.ranks(); ++r) {
+    if (all[static_cast<std::size_t>(r) * 2] < nearest) {
+      nearest = all[static_cast<std::size_t>(r) * 2];
+      out = all[static_cast<std::size_t>(r) * 2 + 1];
+    }
+  }
+  return out;
+}
+
+std::vector<double> ImmersedBodies::level_set(const FluidSolver& solver) const {
+  const Impl& m = *impl_;
+  const auto layout = solver.layout();
+  const auto& own = layout.owned[3];
+  std::vector<double> out;
+  out.reserve(static_cast<std::size_t>(own.size()));
+  const auto& phi = m.ib ? m.ib->phi(3) : std::vector<double>{};
+  grid::GridIndex i;
+  for (i[2] = own.lo[2]; i[2] < own.hi[2]; ++i[2])
+    for (i[1] = own.lo[1]; i[1] < own.hi[1]; ++i[1])
+      for (i[0] = own.lo[0]; i[0] < own.hi[0]; ++i[0])
+        out.push_back(phi.empty() ? 0.0 : phi[layout.readable[3].linear(i)]);
+  return out;
+}
+
+Eigen::Vector2d ImmersedBodies::last_timing() const { return impl_->timing; }
+
+}  // namespace valvesim::fluid

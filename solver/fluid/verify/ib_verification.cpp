@@ -1,0 +1,176 @@
+// `valvesim verify ib`: immersed-boundary benchmarks (reference/benchmarks.md section 3 and
+// the issue's checks), run from data/verify/ib through the fluid case reader users have.
+#include "solver/fluid/verify/ib_verification.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <numbers>
+
+#include "common/core/error.hpp"
+#include "common/core/log.hpp"
+#include "common/mesh/surface_mesh.hpp"
+#include "solver/fluid/verify/case_runner.hpp"
+
+namespace valvesim::fluid {
+namespace {
+
+using Records = std::vector<VerificationRecord>;
+using Params = CaseRunner::Params;
+constexpr double kPi = std::numbers::pi;
+constexpr const char* kCouette = "exact circular Couette flow (benchmarks.md 3.3)";
+constexpr const char* kPoiseuille = "Hagen-Poiseuille exact solution; tolerances from issue 4";
+constexpr const char* kArchimedes = "Archimedes: buoyancy rho g V; tolerance from issue 4";
+constexpr const char* kLeak = "issue 4: closed leaflet passes <= 0.1 % of the open-duct flow";
+constexpr const char* kSchaefer = "Schaefer & Turek 1996, case 2D-1 (benchmarks.md 3.1)";
+
+// --- Couette between rotating cylinders ------------------------------------------------
+Records couette(const CaseRunner& r) {
+  const double r1 = 0.5, r2 = 1.0, omega = 1.0;
+  const double a = -omega * r1 * r1 / (r2 * r2 - r1 * r1);
+  const double b = omega * r1 * r1 * r2 * r2 / (r2 * r2 - r1 * r1);
+  const VectorField exact = [a, b, r1, r2](const Eigen::Vector3d& x, double) {
+    const double rr = std::hypot(x[0], x[1]);
+    if (rr < r1 || rr > r2) return Eigen::Vector3d::Zero().eval();
+    const double ut = a * rr + b / rr;
+    return Eigen::Vector3d(-ut * x[1] / rr, ut * x[0] / rr, 0);
+  };
+  const std::vector<int> levels =
+      r.full() ? std::vector<int>{24, 48, 96} : std::vector<int>{16, 32, 64};
+  Records out;
+  std::vector<double> l2, linf;
+  for (int n : levels) {
+    const double h = 2.3 / n;
+    auto c = r.run("couette-rotating",
+                   {{"n", std::to_string(n)}, {"lz", num(4 * h)}, {"dt", num(0.5 * h)}},
+                   fmt::format("couette-{}", n));
+    const auto e = c->solver().velocity_error(exact);
+    l2.push_back(e.l2 / e.l2_exact);
+    linf.push_back(e.max);
+    out.push_back(info("couette-rotating", fmt::format("L2 error / L2 exact, {} cells", n),
+                       l2.back(), 0, kCouette));
+    out.push_back(info("couette-rotating", fmt::format("max error [m/s], {} cells", n), linf.back(),
+                       0, kCouette));
+  }
+  for (std::size_t k = 1; k < levels.size(); ++k) {
+    out.push_back(info("couette-rotating",
+                       fmt::format("Linf order {}->{}", levels[k - 1], levels[k]),
+                       std::log2(linf[k - 1] / linf[k]), 0, kCouette));
+  }
+  out.push_back(at_least("couette-rotating",
+                         fmt::format("L2 order {}->{}", levels.front(), levels.back()),
+                         std::log2(l2.front() / l2.back()) / (levels.size() - 1), 1.5, kCouette));
+  return out;
+}
+
+// --- Poiseuille through an immersed pipe ----------------------------------------------
+Records pipe(const CaseRunner& r) {
+  auto c = r.run("pipe-poiseuille-immersed", {}, "pipe-poiseuille-immersed");
+  const double centre = c->probes().front().value.back()[0];
+  const double in = -c->solver().outflow(Side::kXmin);
+  const double out = c->solver().outflow(Side::kXmax);
+  return {make_record("pipe-poiseuille-immersed", "centreline velocity [m/s] (16 cells/D)", centre,
+                      1.0, 0.02, kPoiseuille),
+          make_record("pipe-poiseuille-immersed", "outflow rate / inflow rate", out / in, 1.0,
+                      0.005, kPoiseuille),
+          info("pipe-poiseuille-immersed", "flow rate [m^3/s] (exact pi G R^4 / 8 mu)", in,
+               kPi * 16 * std::pow(0.5, 4) / 8, kPoiseuille)};
+}
+
+// --- Hydrostatic buoyancy ---------------------------------------------------------------
+Records hydrostatic(const CaseRunner& r) {
+  const Params p = r.full() ? Params{{"n", "64"}} : Params{};
+  auto c = r.run("hydrostatic", p, "hydrostatic");
+  const auto sphere = mesh::make_sphere_surface(Eigen::Vector3d(0.5, 0.5, 0.5), 0.25, 5);
+  const double buoyancy = 1000 * 9.81 * mesh::enclosed_volume(sphere);
+  const auto& load = c->body_loads().front();
+  return {make_record("hydrostatic", "vertical traction force [N] (rho g V of the surface)",
+                      load.force[2], buoyancy, 0.01, kArchimedes),
+          info("hydrostatic", "horizontal force / buoyancy", load.force.head<2>().norm() / buoyancy,
+               0, kArchimedes)};
+}
+
+// --- Closed leaflet: no leak, carries the pressure difference ---------------------------
+Records leaflet(const CaseRunner& r) {
+  const Params size = r.full() ? Params{{"nx", "64"}, {"n", "32"}} : Params{};
+  auto open = r.run("open-duct", size, "open-duct");
+  const double q_open = open->solver().outflow(Side::kXmax);
+  auto closed = r.run("closed-leaflet-leak", size, "closed-leaflet-leak");
+  const double q = std::abs(closed->solver().outflow(Side::kXmax));
+  const auto& load = closed->body_loads().front();
+  // The duct cross-section is 1 m^2: the x force per area is the mean pressure jump.
+  VerificationRecord leak = make_record("closed-leaflet-leak", "flow through / open-duct flow",
+                                        q / q_open, 0, 1e-3, kLeak, 1.0);
+  leak.pass = q / q_open <= 1e-3;
+  return {leak,
+          make_record("closed-leaflet-leak", "x force / duct area [Pa] (pressure difference)",
+                      load.force[0], 1.0, 0.01, "issue 4: traction jump = dp within 1 %"),
+          info("closed-leaflet-leak", "open-duct flow [m^3/s]", q_open, 0, kLeak)};
+}
+
+// --- Schaefer-Turek 2D-1 ----------------------------------------------------------------
+Records schaefer_turek(const CaseRunner& r) {
+  const std::vector<double> spacings = r.full() ? std::vector<double>{0.005, 0.0025, 0.00125}
+                                                : std::vector<double>{0.01, 0.005, 0.0025};
+  Records out;
+  double cd = NAN, cl = NAN, dp = NAN;
+  for (double h : spacings) {
+    const double lz = 3 * h;
+    auto c = r.run("schaefer-turek-2d1",
+                   {{"h", num(h)},
+                    {"hmax", num(std::max(0.02, 4 * h))},
+                    {"lz", num(lz)},
+                    {"zmid", num(0.5 * lz)}},
+                   fmt::format("schaefer-turek-h{}", h));
+    const double scale = 0.5 * 1.0 * 0.2 * 0.2 * 0.1 * lz;  // rho Ubar^2 D Lz / 2
+    const auto& load = c->body_loads().front();
+    cd = load.force[0] / scale;
+    cl = load.force[1] / scale;
+    // dp between the front and rear stagnation points, on the surface (fluid side).
+    dp = c->surface_pressure("cylinder", Eigen::Vector3d(0.15, 0.2, 0.5 * lz)) -
+         c->surface_pressure("cylinder", Eigen::Vector3d(0.25, 0.2, 0.5 * lz));
+    const std::string grid = fmt::format("D/h = {:.0f}", 0.1 / h);
+    out.push_back(info("schaefer-turek-2d1", "cD, " + grid, cd, 5.5795, kSchaefer));
+    out.push_back(info("schaefer-turek-2d1", "cL, " + grid, cl, 0.010619, kSchaefer));
+    out.push_back(info("schaefer-turek-2d1", "dp [Pa], " + grid, dp, 0.11752, kSchaefer));
+  }
+  // Accepted intervals (benchmarks.md 3.1): cD [5.57, 5.59], cL [0.0104, 0.0110],
+  // dp [0.1172, 0.1176]; as relative half-widths about their centres.
+  out.push_back(
+      make_record("schaefer-turek-2d1", "cD, finest grid", cd, 5.58, 0.01 / 5.58, kSchaefer));
+  out.push_back(
+      make_record("schaefer-turek-2d1", "cL, finest grid", cl, 0.0107, 0.0003 / 0.0107, kSchaefer));
+  out.push_back(make_record("schaefer-turek-2d1", "dp [Pa], finest grid", dp, 0.1174,
+                            0.0002 / 0.1174, kSchaefer));
+  return out;
+}
+
+const std::vector<std::pair<std::string, std::function<Records(const CaseRunner&)>>>& registry() {
+  static const std::vector<std::pair<std::string, std::function<Records(const CaseRunner&)>>>
+      cases = {{"couette-rotating", couette},
+               {"pipe-poiseuille-immersed", pipe},
+               {"hydrostatic", hydrostatic},
+               {"closed-leaflet-leak", leaflet},
+               {"schaefer-turek-2d1", schaefer_turek}};
+  return cases;
+}
+
+}  // namespace
+
+std::vector<std::string> ib_verification_cases() {
+  std::vector<std::string> names;
+  for (const auto& [name, fn] : registry()) names.push_back(name);
+  return names;
+}
+
+std::vector<VerificationRecord> run_ib_verification(const VerifyOptions& options) {
+  const CaseRunner runner(options, "ib");
+  std::vector<VerificationCase> cases;
+  for (const auto& [name, run] : registry())
+    cases.emplace_back(name, [&runner, run = run] { return run(runner); });
+  return run_verification_cases("ib", cases, options);
+}
+
+}  // namespace valvesim::fluid
