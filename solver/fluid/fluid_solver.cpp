@@ -819,7 +819,8 @@ void FluidSolver::Impl::balance_convective_outflow() {
         const double sign = hi ? 1.0 : -1.0;
         for_owned_layer(b, c, hi ? ax[c].n : 0, [&](const Index& i) {
           const double area = face_area(c, i);
-          const bool conv = bc(s).kind == BoundaryKind::kConvective;
+          // Only fluid points carry the correction (immersed solid points stay at rest).
+          const bool conv = bc(s).kind == BoundaryKind::kConvective && fluid(c, i);
           if (apply) {
             if (conv) r(i) += sign * delta;
           } else {

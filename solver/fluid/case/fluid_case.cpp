@@ -340,8 +340,9 @@ void FluidCase::run() {
       if (!bodies_->empty()) {
         std::vector<std::string> bc = {"t [s]"};
         for (const auto& b : node_.list("bodies"))
-          for (const char* q : {"Fx [N]", "Fy [N]", "Fz [N]", "Mx [N m]", "My [N m]", "Mz [N m]"})
-            bc.push_back(b.string("name") + " " + q);
+          if (b.section("output").boolean("loads"))
+            for (const char* q : {"Fx [N]", "Fy [N]", "Fz [N]", "Mx [N m]", "My [N m]", "Mz [N m]"})
+              bc.push_back(b.string("name") + " " + q);
         outputs_->bodies = std::make_unique<io::CsvWriter>(output_folder_ / "bodies.csv", bc);
       }
       if (!probes_.empty()) {

@@ -114,6 +114,9 @@ config::Schema body_schema() {
                 {{"fixed", fixed}, {"rigid", rigid}, {"deforming", deforming}});
   Schema output;
   output.boolean("surfaces", true, "write the surface with its traction fields (.vtp series)")
+      .boolean("loads", true,
+               "compute the force and moment every step (bodies.csv; false saves the traction "
+               "fits, e.g. for a vessel wall of many triangles)")
       .real_vector("moment_center", std::vector<double>{0, 0, 0}, 3, "m",
                    "point the moment is taken about");
   Schema b;
@@ -149,6 +152,7 @@ struct ImmersedBodies::Impl {
     std::vector<double> times;
     std::vector<Eigen::Matrix3Xd> states;
     bool write_surface = true;
+    bool loads = true;
     Eigen::Vector3d moment_center = Eigen::Vector3d::Zero();
     std::unique_ptr<io::PvdWriter> pvd;
   };
@@ -293,6 +297,7 @@ ImmersedBodies::ImmersedBodies(const std::vector<config::Node>& bodies,
     }
     const auto o = b.section("output");
     e.write_surface = o.boolean("surfaces");
+    e.loads = o.boolean("loads");
     e.moment_center = vec3(o, "moment_center");
     impl_->entries.push_back(std::move(e));
   }
@@ -368,7 +373,7 @@ struct Evaluated {
 };
 
 Evaluated evaluate(const ib::ImmersedBoundary& boundary, const FluidSolver& solver,
-                   const std::vector<Eigen::Vector3d>& centers) {
+                   const std::vector<Eigen::Vector3d>& centers, const std::vector<char>& wanted) {
   const auto fields = solver.local_fields();
   const auto layout = solver.layout();
   ib::FlowView view;
@@ -380,6 +385,10 @@ Evaluated evaluate(const ib::ImmersedBoundary& boundary, const FluidSolver& solv
   view.density = solver.model().density;
   Evaluated out;
   for (std::size_t k = 0; k < boundary.bodies().size(); ++k) {
+    if (!wanted[k]) {
+      out.tractions.emplace_back();
+      continue;
+    }
     ib::TractionOptions o;
     o.moment_center = centers[k];
     out.tractions.push_back(
@@ -395,8 +404,12 @@ std::vector<BodyLoad> ImmersedBodies::loads(const FluidSolver& solver) {
   std::vector<BodyLoad> out;
   if (!m.ib) return out;
   std::vector<Eigen::Vector3d> centers;
-  for (const auto& e : m.entries) centers.push_back(e.moment_center);
-  const auto ev = evaluate(*m.ib, solver, centers);
+  std::vector<char> wanted;
+  for (const auto& e : m.entries) {
+    centers.push_back(e.moment_center);
+    wanted.push_back(e.loads);
+  }
+  const auto ev = evaluate(*m.ib, solver, centers, wanted);
   std::vector<double> sums;
   for (const auto& t : ev.tractions) {
     sums.insert(sums.end(), t.force.data(), t.force.data() + 3);
@@ -404,6 +417,7 @@ std::vector<BodyLoad> ImmersedBodies::loads(const FluidSolver& solver) {
   }
   solver.sum_over_ranks(sums.data(), static_cast<int>(sums.size()));
   for (std::size_t k = 0; k < m.entries.size(); ++k) {
+    if (!m.entries[k].loads) continue;
     BodyLoad l;
     l.name = m.entries[k].name;
     l.force = Eigen::Vector3d(sums[6 * k], sums[6 * k + 1], sums[6 * k + 2]);
@@ -418,8 +432,12 @@ void ImmersedBodies::write_surfaces(const FluidSolver& solver, const std::filesy
   Impl& m = *impl_;
   if (!m.ib) return;
   std::vector<Eigen::Vector3d> centers;
-  for (const auto& e : m.entries) centers.push_back(e.moment_center);
-  const auto ev = evaluate(*m.ib, solver, centers);
+  std::vector<char> wanted;
+  for (const auto& e : m.entries) {
+    centers.push_back(e.moment_center);
+    wanted.push_back(e.write_surface);
+  }
+  const auto ev = evaluate(*m.ib, solver, centers, wanted);
   for (std::size_t k = 0; k < m.entries.size(); ++k) {
     auto& e = m.entries[k];
     if (!e.write_surface) continue;
@@ -477,8 +495,10 @@ double ImmersedBodies::surface_pressure(const FluidSolver& solver, const std::st
                 "use the name of one of the case's bodies");
   }
   std::vector<Eigen::Vector3d> centers;
+  std::vector<char> wanted(m.entries.size(), 0);
   for (const auto& e : m.entries) centers.push_back(e.moment_center);
-  const auto ev = evaluate(*m.ib, solver, centers);
+  wanted[k] = 1;
+  const auto ev = evaluate(*m.ib, solver, centers, wanted);
   const auto& surface = m.ib->bodies()[k].surface;
   const auto& tr = ev.tractions[k];
   // The nearest evaluated triangle over all ranks: (distance, pressure) reduced by min.

@@ -43,7 +43,7 @@ class ImmersedBodies {
   void attach(FluidSolver& solver, double t);
   /// Moves the moving bodies to time t (the end of the coming step) and re-imposes them.
   void advance(FluidSolver& solver, double t);
-  /// Loads on every body (collective).
+  /// Loads on every body whose output.loads is on, in list order (collective).
   std::vector<BodyLoad> loads(const FluidSolver& solver);
   /// Writes each body's surface with its traction fields to folder/body_<name>_<step>.vtp
   /// and adds it to folder/body_<name>.pvd (collective; rank 0 writes).
