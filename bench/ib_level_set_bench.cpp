@@ -700,7 +700,7 @@ int run(int argc, char** argv, int rank, int ranks) {
         << ", \"set_immersed_s\": " << median(immersed.set_immersed_after_s)
         << ", \"band_nodes\": " << json_array(immersed.band_nodes)
         << ", \"owned_nodes\": " << json_array(immersed.owned_nodes)
-        << ", \"readable_nodes_max_rank\": " << immersed.readable_nodes_max
+        << ", \"readable_nodes_max_rank\": " << static_cast<long long>(immersed.readable_nodes_max)
         << ", \"max_error\": " << immersed.max_error << "}"
         << ",\n  \"ib_step\": " << step_json(immersed.step)
         << ",\n  \"ratio_regeneration_to_plain_step\": " << ratio_regeneration
