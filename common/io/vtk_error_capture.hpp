@@ -10,9 +10,14 @@
 #include <vtkNew.h>
 #include <vtkObject.h>
 #include <vtkXMLReader.h>
+#include <vtkXMLWriter.h>
 
+#include <filesystem>
 #include <string>
 #include <vector>
+
+#include "common/core/error.hpp"
+#include "common/io/atomic_file.hpp"
 
 namespace valvesim::io::detail {
 
@@ -91,5 +96,26 @@ class VtkErrorCapture {
   std::vector<std::string> warnings_;
   std::vector<std::string> executive_;
 };
+
+/// Writes `data` with `writer` (a VTK XML writer) to `path` atomically: binary appended,
+/// zlib, 64-bit headers; VTK's messages become the Error text.
+inline void write_vtk_xml(vtkXMLWriter* writer, vtkDataObject* data,
+                          const std::filesystem::path& path) {
+  AtomicFile file(path);
+  VtkErrorCapture capture;
+  capture.watch_algorithm(writer);
+  writer->SetInputData(data);
+  writer->SetFileName(file.temp_path().c_str());
+  writer->SetDataModeToAppended();
+  writer->EncodeAppendedDataOff();  // raw binary after the XML header
+  writer->SetCompressorTypeToZLib();
+  writer->SetHeaderTypeToUInt64();
+  const int ok = writer->Write();
+  if (ok != 1 || capture.has_errors() || writer->GetErrorCode() != 0) {
+    throw Error("VTK could not write the file (" + capture.text() + ")", file_context(path),
+                "check that the folder is writable and the disk is not full");
+  }
+  file.commit();
+}
 
 }  // namespace valvesim::io::detail

@@ -235,22 +235,8 @@ void write_vtu(const std::filesystem::path& path, const UnstructuredGrid& grid) 
     ug->GetFieldData()->AddArray(time);
   }
 
-  AtomicFile file(path);
-  detail::VtkErrorCapture capture;
   vtkNew<vtkXMLUnstructuredGridWriter> writer;
-  capture.watch_algorithm(writer);
-  writer->SetInputData(ug);
-  writer->SetFileName(file.temp_path().c_str());
-  writer->SetDataModeToAppended();
-  writer->EncodeAppendedDataOff();  // raw binary after the XML header
-  writer->SetCompressorTypeToZLib();
-  writer->SetHeaderTypeToUInt64();
-  const int ok = writer->Write();
-  if (ok != 1 || capture.has_errors() || writer->GetErrorCode() != 0) {
-    throw Error("VTK could not write the file (" + capture.text() + ")", file_context(path),
-                "check that the folder is writable and the disk is not full");
-  }
-  file.commit();
+  detail::write_vtk_xml(writer, ug, path);
 }
 
 UnstructuredGrid read_vtu(const std::filesystem::path& path) {

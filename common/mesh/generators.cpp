@@ -1,4 +1,5 @@
 #include "common/mesh/generators.hpp"
+#include "common/mesh/trig.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -39,15 +40,7 @@ void require_count(int n, const std::string& field) {
   require(n >= 1, field, n, "must be at least 1 element", "give a positive number of elements");
 }
 
-/// cos and sin with round-off below 1e-15 snapped to zero, so nodes on the axes
-/// of symmetry lie exactly on them.
-std::pair<double, double> cos_sin(double angle) {
-  double c = std::cos(angle);
-  double s = std::sin(angle);
-  if (std::abs(c) < 1e-15) c = 0.0;
-  if (std::abs(s) < 1e-15) s = 0.0;
-  return {c, s};
-}
+using detail::cos_sin;
 
 bool is_full_circle(double span) { return std::abs(span - kTwoPi) <= 1e-12 * kTwoPi; }
 

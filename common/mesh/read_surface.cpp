@@ -674,22 +674,8 @@ void write_surface_vtp(const std::string& path, const SurfaceMesh& surface,
     data->GetCellData()->AddArray(to_vtk_array(name, values));
   }
 
-  io::AtomicFile file(path);
-  io::detail::VtkErrorCapture capture;
   vtkNew<vtkXMLPolyDataWriter> writer;
-  capture.watch_algorithm(writer);
-  writer->SetInputData(data);
-  writer->SetFileName(file.temp_path().c_str());
-  writer->SetDataModeToAppended();
-  writer->EncodeAppendedDataOff();  // raw binary after the XML header
-  writer->SetCompressorTypeToZLib();
-  writer->SetHeaderTypeToUInt64();
-  const int ok = writer->Write();
-  if (ok != 1 || capture.has_errors() || writer->GetErrorCode() != 0) {
-    throw Error("VTK could not write the file (" + capture.text() + ")", file_context(path),
-                "check that the folder is writable and the disk is not full");
-  }
-  file.commit();
+  io::detail::write_vtk_xml(writer, data, path);
 }
 
 }  // namespace valvesim::mesh

@@ -10,6 +10,7 @@
 // volume fall short of 4 pi r^2 and 4/3 pi r^3 by O(h^2), h ~ r / 2^s, i.e. the error
 // shrinks about 4 times per subdivision.
 #include "common/mesh/surface_mesh.hpp"
+#include "common/mesh/trig.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -87,15 +88,7 @@ Eigen::Vector3d perpendicular(const Eigen::Vector3d& a) {
   return a.cross(Eigen::Vector3d::Unit(axis)).normalized();
 }
 
-/// cos and sin with round-off below 1e-15 snapped to zero (vertices exactly on the
-/// frame's axes at quarter turns).
-std::pair<double, double> cos_sin(double angle) {
-  double c = std::cos(angle);
-  double s = std::sin(angle);
-  if (std::abs(c) < 1e-15) c = 0.0;
-  if (std::abs(s) < 1e-15) s = 0.0;
-  return {c, s};
-}
+using detail::cos_sin;
 
 }  // namespace
 

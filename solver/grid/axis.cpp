@@ -103,4 +103,13 @@ Axis make_axis(const AxisSpec& spec, const ErrorContext& where) {
   return axis;
 }
 
+Axis uniform_axis(double lo, double hi, int cells, bool periodic) {
+  AxisSpec s;
+  s.lo = lo;
+  s.hi = hi;
+  s.cells = cells;
+  s.periodic = periodic;
+  return make_axis(s, {});
+}
+
 }  // namespace valvesim::grid

@@ -44,4 +44,7 @@ struct Axis {
 /// the domain, a growth ratio below 1).
 Axis make_axis(const AxisSpec& spec, const ErrorContext& where);
 
+/// `cells` uniform cells on [lo, hi] (tests, benchmarks and programs that build grids).
+Axis uniform_axis(double lo, double hi, int cells, bool periodic = false);
+
 }  // namespace valvesim::grid

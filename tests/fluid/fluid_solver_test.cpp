@@ -15,20 +15,11 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-grid::Axis uniform(double lo, double hi, int n, bool periodic) {
-  grid::AxisSpec s;
-  s.lo = lo;
-  s.hi = hi;
-  s.cells = n;
-  s.periodic = periodic;
-  return grid::make_axis(s, {});
-}
-
 // Taylor-Green vortex on [0, 2 pi]^2 x [0, h], periodic (benchmarks.md 2.1).
 FluidModel taylor_green(int n, double nu) {
   FluidModel m;
-  m.axes = {uniform(0, 2 * kPi, n, true), uniform(0, 2 * kPi, n, true),
-            uniform(0, 2 * kPi / n * 2, 2, true)};
+  m.axes = {grid::uniform_axis(0, 2 * kPi, n, true), grid::uniform_axis(0, 2 * kPi, n, true),
+            grid::uniform_axis(0, 2 * kPi / n * 2, 2, true)};
   m.density = 1;
   m.viscosity = nu;
   for (auto& b : m.boundaries) b.kind = BoundaryKind::kPeriodic;
@@ -84,7 +75,8 @@ namespace {
 // U = Q / (H W), dp/dx = -12 mu U / H^2 (exact for the second-order scheme).
 FluidModel channel(BoundaryKind outlet, double q) {
   FluidModel m;
-  m.axes = {uniform(0, 2, 16, false), uniform(0, 1, 12, false), uniform(0, 0.25, 2, true)};
+  m.axes = {grid::uniform_axis(0, 2, 16, false), grid::uniform_axis(0, 1, 12, false),
+            grid::uniform_axis(0, 0.25, 2, true)};
   m.density = 1;
   m.viscosity = 0.5;
   m.boundary(Side::kXmin).kind = BoundaryKind::kVelocity;
@@ -104,7 +96,7 @@ FluidModel channel(BoundaryKind outlet, double q) {
 Eigen::Vector2d channel_errors(int ny) {
   const double q = 0.25 * 0.5;  // Q = U H W with U = 0.5, H = 1, W = 0.25
   FluidModel m = channel(BoundaryKind::kPressure, q);
-  m.axes[1] = uniform(0, 1, ny, false);
+  m.axes[1] = grid::uniform_axis(0, 1, ny, false);
   FluidSolver s(std::move(m));
   s.initialize(0);
   for (int i = 0; i < 400; ++i) s.step(0.02);

@@ -18,15 +18,6 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-grid::Axis uniform(double lo, double hi, int n, bool periodic) {
-  grid::AxisSpec s;
-  s.lo = lo;
-  s.hi = hi;
-  s.cells = n;
-  s.periodic = periodic;
-  return grid::make_axis(s, {});
-}
-
 struct Couette {
   double r1 = 0.5, r2 = 1.0, omega1 = 1.0, nu = 1.0;
   double a() const { return -omega1 * r1 * r1 / (r2 * r2 - r1 * r1); }
@@ -45,8 +36,8 @@ fluid::ErrorNorms couette_error(int n) {
   const Couette cz;
   const double half = 1.15, h = 2 * half / n;
   fluid::FluidModel m;
-  m.axes = {uniform(-half, half, n, false), uniform(-half, half, n, false),
-            uniform(0, 4 * h, 4, true)};
+  m.axes = {grid::uniform_axis(-half, half, n, false), grid::uniform_axis(-half, half, n, false),
+            grid::uniform_axis(0, 4 * h, 4, true)};
   m.density = 1;
   m.viscosity = cz.nu;
   m.boundaries[4].kind = m.boundaries[5].kind = fluid::BoundaryKind::kPeriodic;
@@ -102,8 +93,8 @@ TEST(ImmersedFlow, PoiseuilleThroughAnImmersedPipeCutByTheBoxFaces) {
   const int ny = per_diameter + 6;  // the pipe plus 3 cells each side
   const double half = 0.5 * ny * h;
   fluid::FluidModel m;
-  m.axes = {uniform(0, length, static_cast<int>(std::lround(length / h)), false),
-            uniform(-half, half, ny, false), uniform(-half, half, ny, false)};
+  m.axes = {grid::uniform_axis(0, length, static_cast<int>(std::lround(length / h)), false),
+            grid::uniform_axis(-half, half, ny, false), grid::uniform_axis(-half, half, ny, false)};
   m.density = 1;
   m.viscosity = mu;
   m.boundaries[0].kind = m.boundaries[1].kind = fluid::BoundaryKind::kPressure;

@@ -3,17 +3,19 @@
 // (Communicator::kSelf), and the velocity and pressure sampled at every cell centre must
 // agree. Two flows: the circular Couette flow of immersed_flow_test.cpp (static bodies, a
 // rotating-wall velocity field) and a closed box stirred by a moving lid around a sphere
-// that oscillates along x (the level sets are regenerated every step). A third case compares
+// that oscillates along x (the level sets are regenerated every step). Two more cases compare
 // the constraints themselves (point states, reconstruction stencils and values) of each
 // rank's part of the grid with the serial ones, which locates a disagreement when the flows
 // differ. Run under `mpiexec -np 2` (CTest test ib.mpi-ranks); on one rank the cases fail.
 //
 // Tolerance of the flows: 1e-8 of the velocity scale (and of the pressure scale rho U^2).
-// Both runs solve the same discrete equations; they differ in the partition only, i.e. in
-// the order of the floating-point sums of the Krylov reductions, so each step's linear
-// solves (Poisson rtol 1e-10, Helmholtz 1e-12) stop at iterates that agree to about their
-// tolerance, and a few dozen steps accumulate ~1e-10 .. 1e-9. A wrong state or stencil at a
-// rank boundary changes the solution by O(h) there (1e-3 .. 1e-1 of U at these grids).
+// Both runs solve the same discrete equations; they differ in the partition only: in the
+// order of the floating-point sums of the Krylov reductions and in the coarse grids of
+// BoomerAMG's parallel coarsening (the Poisson preconditioner of flows with bodies), so each
+// step's linear solves (Poisson rtol 1e-10, Helmholtz 1e-12) stop at iterates that agree to
+// about their tolerance, and a few dozen steps accumulate at most ~1e-9 (measured: 6e-13 in
+// the velocity, 2e-11 in the pressure). A wrong state or stencil at a rank boundary changes
+// the solution by O(h) there (1e-3 .. 1e-1 of U at these grids).
 #include <gtest/gtest.h>
 #include <mpi.h>
 

@@ -25,15 +25,6 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-grid::Axis uniform(double lo, double hi, int n, bool periodic = false) {
-  grid::AxisSpec s;
-  s.lo = lo;
-  s.hi = hi;
-  s.cells = n;
-  s.periodic = periodic;
-  return grid::make_axis(s, {});
-}
-
 // The layout a DMDA with 3 ghost layers (ghosted walls) gives the part of the grid whose cells
 // are [x_lo, x_hi) along x (all cells along y and z), on walled axes.
 grid::StaggeredLayout layout_of(const std::array<grid::Axis, 3>& axes, int x_lo, int x_hi) {
@@ -98,8 +89,8 @@ struct AnalyticResult {
 AnalyticResult analytic_tractions(ib::Body body) {
   const AnalyticFlow af;
   const double mu = 0.37;
-  const std::array<grid::Axis, 3> axes = {uniform(-1, 1, 24), uniform(-1, 1, 24),
-                                          uniform(-1, 1, 24)};
+  const std::array<grid::Axis, 3> axes = {
+      grid::uniform_axis(-1, 1, 24), grid::uniform_axis(-1, 1, 24), grid::uniform_axis(-1, 1, 24)};
   const grid::StaggeredLayout layout = layout_of(axes, 0, 24);
   body.velocity_field = [af](const Eigen::Vector3d& x) { return af.velocity(x); };
   ib::ImmersedBoundary bodies(axes, layout, {body});
@@ -187,8 +178,8 @@ TEST(Traction, TwoPartsOfTheOwnedCellsAddUpToTheSerialResult) {
   // Each triangle is evaluated by exactly one part (its centroid's cell), and with 3 ghost
   // layers the part sees the same fluid points as a serial run.
   const AnalyticFlow af;
-  const std::array<grid::Axis, 3> axes = {uniform(-1, 1, 24), uniform(-1, 1, 24),
-                                          uniform(-1, 1, 24)};
+  const std::array<grid::Axis, 3> axes = {
+      grid::uniform_axis(-1, 1, 24), grid::uniform_axis(-1, 1, 24), grid::uniform_axis(-1, 1, 24)};
   ib::Body sphere;
   sphere.name = "sphere";
   sphere.surface = mesh::make_sphere_surface(Eigen::Vector3d(0.07, 0, 0), 0.45, 3);
@@ -237,8 +228,8 @@ TEST(Traction, ControlVolumeForceIsExactForAQuadraticPressureAndALinearVelocity)
   const Eigen::Vector3d delta(0.02, -0.01, 0.03);
   AnalyticFlow before = af;
   before.u0 -= delta;
-  const std::array<grid::Axis, 3> axes = {uniform(-1, 1, 24), uniform(-1, 1, 24),
-                                          uniform(-1, 1, 24)};
+  const std::array<grid::Axis, 3> axes = {
+      grid::uniform_axis(-1, 1, 24), grid::uniform_axis(-1, 1, 24), grid::uniform_axis(-1, 1, 24)};
   const grid::GridIndex lo{3, 5, 4}, hi{19, 21, 18};
   auto part = [&](int x_lo, int x_hi) {
     const grid::StaggeredLayout layout = layout_of(axes, x_lo, x_hi);
@@ -298,7 +289,8 @@ struct Hydrostatic {
   double tessellation_volume = 0;
 
   Hydrostatic() {
-    model.axes = {uniform(-1, 1, kCells), uniform(-1, 1, kCells), uniform(-1, 1, kCells)};
+    model.axes = {grid::uniform_axis(-1, 1, kCells), grid::uniform_axis(-1, 1, kCells),
+                  grid::uniform_axis(-1, 1, kCells)};
     model.density = kRho;
     model.viscosity = 1e-3;
     model.body_force = [](const Eigen::Vector3d&, double) { return Eigen::Vector3d(0, 0, -kG); };
@@ -393,7 +385,8 @@ TEST(Traction, ThinPlateClosingADuctCarriesThePressureDifference) {
   // the force dp A (A: the duct section).
   const double dp = 25.0, h = 1.0 / 16;
   fluid::FluidModel m;
-  m.axes = {uniform(0, 2, 32), uniform(-0.5, 0.5, 16), uniform(-0.5, 0.5, 16)};
+  m.axes = {grid::uniform_axis(0, 2, 32), grid::uniform_axis(-0.5, 0.5, 16),
+            grid::uniform_axis(-0.5, 0.5, 16)};
   m.density = 1000;
   m.viscosity = 3.5e-3;
   m.boundaries[0].kind = m.boundaries[1].kind = fluid::BoundaryKind::kPressure;

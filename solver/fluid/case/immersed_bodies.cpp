@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 
@@ -191,6 +192,28 @@ struct ImmersedBodies::Impl {
     return {e.reference.points, {}};
   }
 
+  /// Tractions on the bodies with wanted(k) (the others left empty), collective.
+  std::vector<ib::SurfaceTractions> tractions(
+      const FluidSolver& solver, const std::function<bool(std::size_t)>& wanted) const {
+    const auto fields = solver.local_fields();
+    const auto layout = solver.layout();
+    ib::FlowView view;
+    view.axes = &solver.model().axes;
+    view.layout = &layout;
+    view.constraints = &solver.immersed();
+    view.values = &fields.values;
+    view.viscosity = solver.model().viscosity;
+    view.density = solver.model().density;
+    std::vector<ib::SurfaceTractions> out(entries.size());
+    for (std::size_t k = 0; k < entries.size(); ++k) {
+      if (!wanted(k)) continue;
+      ib::TractionOptions o;
+      o.moment_center = entries[k].moment_center;
+      out[k] = ib::compute_tractions(view, ib->bodies()[k], ib->half_thickness(k), o);
+    }
+    return out;
+  }
+
   /// The velocity field a body's surface has at time t (empty: use vertex velocities).
   std::function<Eigen::Vector3d(const Eigen::Vector3d&)> surface_field(const Entry& e,
                                                                        double t) const {
@@ -366,52 +389,13 @@ void ImmersedBodies::advance(FluidSolver& solver, double t) {
   m.timing = {m.ib->timing().level_set, m.ib->timing().constraints};
 }
 
-namespace {
-
-struct Evaluated {
-  std::vector<ib::SurfaceTractions> tractions;
-};
-
-Evaluated evaluate(const ib::ImmersedBoundary& boundary, const FluidSolver& solver,
-                   const std::vector<Eigen::Vector3d>& centers, const std::vector<char>& wanted) {
-  const auto fields = solver.local_fields();
-  const auto layout = solver.layout();
-  ib::FlowView view;
-  view.axes = &solver.model().axes;
-  view.layout = &layout;
-  view.constraints = &solver.immersed();
-  view.values = &fields.values;
-  view.viscosity = solver.model().viscosity;
-  view.density = solver.model().density;
-  Evaluated out;
-  for (std::size_t k = 0; k < boundary.bodies().size(); ++k) {
-    if (!wanted[k]) {
-      out.tractions.emplace_back();
-      continue;
-    }
-    ib::TractionOptions o;
-    o.moment_center = centers[k];
-    out.tractions.push_back(
-        ib::compute_tractions(view, boundary.bodies()[k], boundary.half_thickness(k), o));
-  }
-  return out;
-}
-
-}  // namespace
-
 std::vector<BodyLoad> ImmersedBodies::loads(const FluidSolver& solver) {
   Impl& m = *impl_;
   std::vector<BodyLoad> out;
   if (!m.ib) return out;
-  std::vector<Eigen::Vector3d> centers;
-  std::vector<char> wanted;
-  for (const auto& e : m.entries) {
-    centers.push_back(e.moment_center);
-    wanted.push_back(e.loads);
-  }
-  const auto ev = evaluate(*m.ib, solver, centers, wanted);
+  const auto tr = m.tractions(solver, [&m](std::size_t k) { return m.entries[k].loads; });
   std::vector<double> sums;
-  for (const auto& t : ev.tractions) {
+  for (const auto& t : tr) {
     sums.insert(sums.end(), t.force.data(), t.force.data() + 3);
     sums.insert(sums.end(), t.moment.data(), t.moment.data() + 3);
   }
@@ -431,17 +415,11 @@ void ImmersedBodies::write_surfaces(const FluidSolver& solver, const std::filesy
                                     long step, bool resume) {
   Impl& m = *impl_;
   if (!m.ib) return;
-  std::vector<Eigen::Vector3d> centers;
-  std::vector<char> wanted;
-  for (const auto& e : m.entries) {
-    centers.push_back(e.moment_center);
-    wanted.push_back(e.write_surface);
-  }
-  const auto ev = evaluate(*m.ib, solver, centers, wanted);
+  const auto all = m.tractions(solver, [&m](std::size_t k) { return m.entries[k].write_surface; });
   for (std::size_t k = 0; k < m.entries.size(); ++k) {
     auto& e = m.entries[k];
     if (!e.write_surface) continue;
-    const auto& tr = ev.tractions[k];
+    const auto& tr = all[k];
     const auto nt = static_cast<Eigen::Index>(m.ib->bodies()[k].surface.num_triangles());
     // Each triangle is evaluated by exactly one rank: the sum merges the parts.
     std::vector<double> merged(static_cast<std::size_t>(nt) * 10, 0.0);
@@ -494,13 +472,9 @@ double ImmersedBodies::surface_pressure(const FluidSolver& solver, const std::st
     throw Error(fmt::format("there is no body named '{}'", name), {},
                 "use the name of one of the case's bodies");
   }
-  std::vector<Eigen::Vector3d> centers;
-  std::vector<char> wanted(m.entries.size(), 0);
-  for (const auto& e : m.entries) centers.push_back(e.moment_center);
-  wanted[k] = 1;
-  const auto ev = evaluate(*m.ib, solver, centers, wanted);
+  const auto one = m.tractions(solver, [k](std::size_t j) { return j == k; });
   const auto& surface = m.ib->bodies()[k].surface;
-  const auto& tr = ev.tractions[k];
+  const auto& tr = one[k];
   // The nearest evaluated triangle over all ranks: (distance, pressure) reduced by min.
   double best = std::numeric_limits<double>::infinity(), value = 0;
   for (std::size_t t = 0; t < surface.num_triangles(); ++t) {
