@@ -44,6 +44,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_common.hpp"
 #include "common/core/error.hpp"
 #include "solver/fluid/fluid_solver.hpp"
 
@@ -72,56 +73,20 @@ struct Options {
   std::string baseline_json;
 };
 
+using bench::CpuShare;
+using bench::kBusyShare;
+using bench::median;
+double max_over_ranks(double v) { return bench::max_over_ranks(v, PETSC_COMM_WORLD); }
+double sum_over_ranks(double v) { return bench::sum_over_ranks(v, PETSC_COMM_WORLD); }
+template <class F>
+double timed(F&& f) {
+  return bench::timed(std::forward<F>(f), PETSC_COMM_WORLD);
+}
+
 void check_petsc(PetscErrorCode ierr, const char* what) {
   if (ierr != 0) throw Error(std::string("PETSc call failed: ") + what);
 }
 #define BENCH_PETSC(call) check_petsc((call), #call)
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
-double max_over_ranks(double v) {
-  double out = 0;
-  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
-  return out;
-}
-
-double sum_over_ranks(double v) {
-  double out = 0;
-  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
-  return out;
-}
-
-// Wall time of f on the slowest rank, all ranks starting together.
-template <class F>
-double timed(F&& f) {
-  MPI_Barrier(PETSC_COMM_WORLD);
-  const double t0 = MPI_Wtime();
-  f();
-  return max_over_ranks(MPI_Wtime() - t0);
-}
-
-// Share of the wall time since construction that this process spent on a CPU, the
-// smallest over ranks. Well below 1 means other programs took the cores, so the times are
-// not the machine's (MPI waits spin, so waiting for a peer rank still counts as CPU).
-class CpuShare {
- public:
-  CpuShare() : cpu0_(std::clock()), wall0_(MPI_Wtime()) {}
-  double min_over_ranks() const {
-    const double cpu = static_cast<double>(std::clock() - cpu0_) / CLOCKS_PER_SEC;
-    double share = cpu / std::max(MPI_Wtime() - wall0_, 1e-9);
-    double out = 0;
-    MPI_Allreduce(&share, &out, 1, MPI_DOUBLE, MPI_MIN, PETSC_COMM_WORLD);
-    return out;
-  }
-
- private:
-  std::clock_t cpu0_;
-  double wall0_;
-};
-constexpr double kBusyShare = 0.9;
 
 // Peak resident set size of this process [bytes] (Linux reports ru_maxrss in KiB).
 double peak_rss_bytes() {
@@ -203,7 +168,7 @@ StepResult measure_step(const Options& o) {
                                      st.helmholtz_iterations[2]);
     r.max_divergence = std::max(r.max_divergence, st.max_divergence);
   }
-  r.cpu_share = share.min_over_ranks();
+  r.cpu_share = share.min_over_ranks(PETSC_COMM_WORLD);
   r.peak_rss_bytes = sum_over_ranks(peak_rss_bytes());
   r.rss_after_bytes = sum_over_ranks(current_rss_bytes());
   return r;
@@ -336,7 +301,7 @@ PoissonResult measure_poisson(const Options& o) {
     else
       r.first_solve_s = t;
   }
-  r.cpu_share = share->min_over_ranks();
+  r.cpu_share = share->min_over_ranks(PETSC_COMM_WORLD);
   KSPDestroy(&ksp);
   VecDestroy(&x);
   VecDestroy(&b);

@@ -53,6 +53,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_common.hpp"
 #include "common/core/error.hpp"
 #include "common/mesh/surface_mesh.hpp"
 #include "solver/fluid/fluid_solver.hpp"
@@ -86,21 +87,14 @@ struct Options {
   std::string json;
 };
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
-double max_over_ranks(double v) {
-  double out = 0;
-  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
-  return out;
-}
-
-double sum_over_ranks(double v) {
-  double out = 0;
-  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
-  return out;
+using bench::CpuShare;
+using bench::kBusyShare;
+using bench::median;
+double max_over_ranks(double v) { return bench::max_over_ranks(v, PETSC_COMM_WORLD); }
+double sum_over_ranks(double v) { return bench::sum_over_ranks(v, PETSC_COMM_WORLD); }
+template <class F>
+double timed(F&& f) {
+  return bench::timed(std::forward<F>(f), PETSC_COMM_WORLD);
 }
 
 // Wall time of f on this process (level-set-only part: rank 0 alone).
@@ -110,40 +104,6 @@ double timed_here(F&& f) {
   f();
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
-
-// Wall time of f on the slowest rank, all ranks starting together.
-template <class F>
-double timed(F&& f) {
-  MPI_Barrier(PETSC_COMM_WORLD);
-  const double t0 = MPI_Wtime();
-  f();
-  return max_over_ranks(MPI_Wtime() - t0);
-}
-
-// Share of the wall time since construction this process spent on a CPU. Well below 1
-// means other programs took the core, so the times are not the machine's (MPI waits spin,
-// so waiting for a peer rank still counts as CPU).
-class CpuShare {
- public:
-  CpuShare() : cpu0_(std::clock()), wall0_(std::chrono::steady_clock::now()) {}
-  double value() const {
-    const double cpu = static_cast<double>(std::clock() - cpu0_) / CLOCKS_PER_SEC;
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
-    return cpu / std::max(wall, 1e-9);
-  }
-  double min_over_ranks() const {
-    const double share = value();
-    double out = 0;
-    MPI_Allreduce(&share, &out, 1, MPI_DOUBLE, MPI_MIN, PETSC_COMM_WORLD);
-    return out;
-  }
-
- private:
-  std::clock_t cpu0_;
-  std::chrono::steady_clock::time_point wall0_;
-};
-constexpr double kBusyShare = 0.9;
 
 // --- level-set-only part (one core) ----------------------------------------------------------
 
@@ -523,7 +483,7 @@ int run(int argc, char** argv, int rank, int ranks) {
   std::optional<StepResult> plain_ib_pc;
   if (o.ib_pc != fluid::PoissonPreconditioner::kPfmg) plain_ib_pc = measure_plain(o, o.ib_pc, dt);
   const ImmersedResult immersed = measure_immersed(o, sphere, dt);
-  const double flow_cpu_share = share.min_over_ranks();
+  const double flow_cpu_share = share.min_over_ranks(PETSC_COMM_WORLD);
 
   // Level-set-only part, rank 0 alone (the others wait).
   std::optional<LevelSetOnly> ls;

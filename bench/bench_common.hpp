@@ -1,0 +1,66 @@
+#pragma once
+// Shared helpers of the benchmarks (bench/*.cpp): statistics over repeats, reductions and
+// timing over the MPI ranks, and the CPU share that tells whether other programs took the
+// cores while a benchmark ran.
+#include <mpi.h>
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <vector>
+
+namespace valvesim::bench {
+
+inline double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+inline double max_over_ranks(double v, MPI_Comm comm) {
+  double out = 0;
+  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_MAX, comm);
+  return out;
+}
+
+inline double sum_over_ranks(double v, MPI_Comm comm) {
+  double out = 0;
+  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_SUM, comm);
+  return out;
+}
+
+/// Wall time of f on the slowest rank of comm, all ranks starting together.
+template <class F>
+double timed(F&& f, MPI_Comm comm) {
+  MPI_Barrier(comm);
+  const double t0 = MPI_Wtime();
+  f();
+  return max_over_ranks(MPI_Wtime() - t0, comm);
+}
+
+/// Share of the wall time since construction that this process spent on a CPU. Well below
+/// 1 means other programs took the cores, so the times are not the machine's (MPI waits
+/// spin, so waiting for a peer rank still counts as CPU).
+class CpuShare {
+ public:
+  CpuShare() : cpu0_(std::clock()), wall0_(std::chrono::steady_clock::now()) {}
+  double value() const {
+    const double cpu = static_cast<double>(std::clock() - cpu0_) / CLOCKS_PER_SEC;
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+    return cpu / std::max(wall, 1e-9);
+  }
+  double min_over_ranks(MPI_Comm comm) const {
+    const double share = value();
+    double out = 0;
+    MPI_Allreduce(&share, &out, 1, MPI_DOUBLE, MPI_MIN, comm);
+    return out;
+  }
+
+ private:
+  std::clock_t cpu0_;
+  std::chrono::steady_clock::time_point wall0_;
+};
+
+inline constexpr double kBusyShare = 0.9;
+
+}  // namespace valvesim::bench
