@@ -6,8 +6,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <ctime>
+#include <exception>
 #include <vector>
+
+#include "common/core/error.hpp"
 
 namespace valvesim::bench {
 
@@ -62,5 +66,26 @@ class CpuShare {
 };
 
 inline constexpr double kBusyShare = 0.9;
+
+/// The body of a benchmark's main(): runs run(argc, argv, rank, ranks) on the ranks of comm
+/// (MPI and PETSc already initialised by the caller), prints an error with its rank, and
+/// aborts the other ranks when one fails (they may wait in a collective call).
+template <class Run>
+int guarded_main(int argc, char** argv, MPI_Comm comm, Run&& run) {
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &ranks);
+  try {
+    return run(argc, argv, rank, ranks);
+  } catch (const Error& e) {
+    std::fprintf(stderr, "[rank %d] %s\n", rank,
+                 format_error(e.problem(), e.where(), e.fix()).c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "[rank %d] %s\n", rank, e.what());
+  }
+  if (ranks == 1) return 1;
+  MPI_Abort(comm, 1);
+  return 1;
+}
 
 }  // namespace valvesim::bench

@@ -571,18 +571,5 @@ int run(int argc, char** argv, int rank, int ranks) {
 
 int main(int argc, char** argv) {
   fluid::ensure_petsc(&argc, &argv);
-  int rank = 0, ranks = 1;
-  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
-  MPI_Comm_size(PETSC_COMM_WORLD, &ranks);
-  try {
-    return run(argc, argv, rank, ranks);
-  } catch (const Error& e) {
-    std::fprintf(stderr, "[rank %d] %s\n", rank,
-                 format_error(e.problem(), e.where(), e.fix()).c_str());
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "[rank %d] %s\n", rank, e.what());
-  }
-  if (ranks == 1) return 1;
-  MPI_Abort(PETSC_COMM_WORLD, 1);  // the other ranks may wait in a collective call
-  return 1;
+  return bench::guarded_main(argc, argv, PETSC_COMM_WORLD, run);
 }
