@@ -1,5 +1,6 @@
 #pragma once
-// Shared helpers of the benchmarks (bench/*.cpp): statistics over repeats, reductions and
+// Shared helpers of the benchmarks (communicator default: MPI_COMM_WORLD, which is
+// PETSc's world in these programs) (bench/*.cpp): statistics over repeats, reductions and
 // timing over the MPI ranks, and the CPU share that tells whether other programs took the
 // cores while a benchmark ran.
 #include <mpi.h>
@@ -20,13 +21,13 @@ inline double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-inline double max_over_ranks(double v, MPI_Comm comm) {
+inline double max_over_ranks(double v, MPI_Comm comm = MPI_COMM_WORLD) {
   double out = 0;
   MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_MAX, comm);
   return out;
 }
 
-inline double sum_over_ranks(double v, MPI_Comm comm) {
+inline double sum_over_ranks(double v, MPI_Comm comm = MPI_COMM_WORLD) {
   double out = 0;
   MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_SUM, comm);
   return out;
@@ -34,7 +35,7 @@ inline double sum_over_ranks(double v, MPI_Comm comm) {
 
 /// Wall time of f on the slowest rank of comm, all ranks starting together.
 template <class F>
-double timed(F&& f, MPI_Comm comm) {
+double timed(F&& f, MPI_Comm comm = MPI_COMM_WORLD) {
   MPI_Barrier(comm);
   const double t0 = MPI_Wtime();
   f();

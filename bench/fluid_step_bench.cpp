@@ -75,13 +75,10 @@ struct Options {
 
 using bench::CpuShare;
 using bench::kBusyShare;
+using bench::max_over_ranks;
 using bench::median;
-double max_over_ranks(double v) { return bench::max_over_ranks(v, PETSC_COMM_WORLD); }
-double sum_over_ranks(double v) { return bench::sum_over_ranks(v, PETSC_COMM_WORLD); }
-template <class F>
-double timed(F&& f) {
-  return bench::timed(std::forward<F>(f), PETSC_COMM_WORLD);
-}
+using bench::sum_over_ranks;
+using bench::timed;
 
 void check_petsc(PetscErrorCode ierr, const char* what) {
   if (ierr != 0) throw Error(std::string("PETSc call failed: ") + what);

@@ -89,13 +89,10 @@ struct Options {
 
 using bench::CpuShare;
 using bench::kBusyShare;
+using bench::max_over_ranks;
 using bench::median;
-double max_over_ranks(double v) { return bench::max_over_ranks(v, PETSC_COMM_WORLD); }
-double sum_over_ranks(double v) { return bench::sum_over_ranks(v, PETSC_COMM_WORLD); }
-template <class F>
-double timed(F&& f) {
-  return bench::timed(std::forward<F>(f), PETSC_COMM_WORLD);
-}
+using bench::sum_over_ranks;
+using bench::timed;
 
 // Wall time of f on this process (level-set-only part: rank 0 alone).
 template <class F>
