@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "common/core/log.hpp"
 #include "common/mesh/generators.hpp"
 #include "solver/solid/solid_system.hpp"
 
@@ -117,6 +118,7 @@ Result measure(solid::ElementFormulation form, const solid::Material& mat, int r
 }  // namespace
 
 int main(int argc, char** argv) {
+  valvesim::log::init_from_environment();
   std::string json;
   int repeat = 5;
   for (int i = 1; i < argc; ++i) {

@@ -87,11 +87,25 @@ struct ImmersedConstraints {
   /// the body's own (zero when at rest); other constrained faces count with their values.
   std::array<std::vector<char>, 3> inside;
   std::array<std::vector<double>, 3> body_velocity;
+  /// Cut-cell mass balance (Seo & Mittal 2011), empty for the staircase one. Per velocity
+  /// component over layout.readable[c], the aperture: the fraction of the cell face at the
+  /// point that lies in the fluid (1 away from bodies, 0 inside them). Per cell over
+  /// layout.readable[3], boundary_flux: the volume flux [m^3/s] out of the cell's fluid
+  /// part through the body surfaces in it (the body's velocity dotted into their area
+  /// vector; 0 for bodies at rest). The mass balance of a cell is then
+  ///   sum over its faces of area * flux(face) * (+-1) + boundary_flux = 0,
+  /// flux = aperture * u on fluid faces (the Poisson operator weighs them by the aperture)
+  /// and, on constrained faces, the mean velocity of the face's fluid part from the linear
+  /// profile of the reconstruction: flux = aperture * u_b + flux_weight * (u - u_b), u_b the
+  /// body's velocity there (body_velocity). flux_weight is 1 at fluid points.
+  std::array<std::vector<double>, 3> aperture, flux_weight;
+  std::vector<double> boundary_flux;
   /// Increases whenever the geometry (the states or stencils) changes, so the flow
   /// solver rebuilds its pressure operator only then (values alone may change freely).
   long geometry_version = 0;
 
   bool empty() const { return state[3].empty(); }
+  bool cut_cell() const { return !aperture[0].empty(); }
   /// The first term of row r of component c.
   const StencilTerm* stencil(int c, const ConstrainedPoint& r) const {
     return terms[static_cast<std::size_t>(c)].data() + r.first;

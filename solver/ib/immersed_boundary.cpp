@@ -169,6 +169,8 @@ struct ImmersedBoundary::Impl {
   }
 
   grid::ImmersedConstraints build();
+  template <class LocalH>
+  void cut_cells(grid::ImmersedConstraints& out, const LocalH& local_h) const;
 
   /// The velocity of the body that decides point i of set c, at the point itself (the
   /// closest surface point's velocity within the band, the rigid-motion field beyond it).
@@ -521,7 +523,127 @@ grid::ImmersedConstraints ImmersedBoundary::Impl::build() {
           out.rows[c].push_back(row);
         }
   }
+  if (options.cut_cell) cut_cells(out, local_h);
   return out;
+}
+
+// Apertures of the faces and the boundary flux of the cells (grid::ImmersedConstraints):
+// within the band, the deciding body's phi is taken linear across each face (its value and
+// unit gradient at the face point), so the aperture is exact for a plane and second order
+// for a curved surface, and it varies continuously as a body moves.
+template <class LocalH>
+void ImmersedBoundary::Impl::cut_cells(grid::ImmersedConstraints& out,
+                                       const LocalH& local_h) const {
+  for (int c = 0; c < 3; ++c) {
+    const IndexBox& r = layout.readable[c];
+    auto& ap = out.aperture[c];
+    ap.assign(static_cast<std::size_t>(r.size()), 1.0);
+    auto& fw = out.flux_weight[c];
+    fw.assign(static_cast<std::size_t>(r.size()), 1.0);
+    const int e1 = (c + 1) % 3, e2 = (c + 2) % 3;
+    GridIndex i;
+    for (i[2] = r.lo[2]; i[2] < r.hi[2]; ++i[2])
+      for (i[1] = r.lo[1]; i[1] < r.hi[1]; ++i[1])
+        for (i[0] = r.lo[0]; i[0] < r.hi[0]; ++i[0]) {
+          const auto at = static_cast<std::size_t>(r.linear(i));
+          const double ph = phi[c][at];
+          const int b = owner[c][at];
+          double a = ph > 0 ? 1.0 : 0.0;
+          if (b >= 0 && std::abs(ph) < local_h(i)) {
+            const LevelSet& ls = sets[static_cast<std::size_t>(b)][c];
+            const int k = ls.band_of[static_cast<std::size_t>(box[c].linear(i))];
+            if (k >= 0) {
+              const Eigen::Vector3d& n = ls.band[static_cast<std::size_t>(k)].normal;
+              const double ha = 0.5 * spacing_at(e1, i[e1]), hb = 0.5 * spacing_at(e2, i[e2]);
+              a = positive_fraction(ph, n[e1], n[e2], ha, hb);
+              // Constrained point: its value u is linear along the normal from the body's
+              // velocity at the surface (phi = 0) through u at phi = ph, so the mean over
+              // the fluid part (mean phi = moment / a) is u_b + (moment / a / ph)(u - u_b).
+              if (out.state[c][at] != PointState::kFluid)
+                fw[at] = std::abs(ph) > 1e-9 * local_h(i)
+                             ? positive_moment(ph, n[e1], n[e2], ha, hb) / ph
+                             : 0.0;
+            }
+          }
+          ap[at] = a;
+          if (a == 0) fw[at] = 0;  // whole faces inside a body: no flux
+        }
+  }
+  const IndexBox& r = layout.readable[3];
+  out.boundary_flux.assign(static_cast<std::size_t>(r.size()), 0.0);
+  GridIndex i;
+  for (i[2] = r.lo[2]; i[2] < r.hi[2]; ++i[2])
+    for (i[1] = r.lo[1]; i[1] < r.hi[1]; ++i[1])
+      for (i[0] = r.lo[0]; i[0] < r.hi[0]; ++i[0]) {
+        const auto at = static_cast<std::size_t>(r.linear(i));
+        if (out.state[3][at] != PointState::kFluid || owner[3][at] < 0) continue;
+        // The area vector of the fluid part's faces; the body surface in the cell closes it.
+        Eigen::Vector3d area = Eigen::Vector3d::Zero();
+        bool cut = false, complete = true;
+        for (int d = 0; d < 3; ++d) {
+          const double face_area =
+              spacing_at((d + 1) % 3, i[(d + 1) % 3]) * spacing_at((d + 2) % 3, i[(d + 2) % 3]);
+          GridIndex up = i;
+          ++up[d];
+          const IndexBox& f = layout.readable[d];
+          if (!f.contains(i) || !f.contains(up)) {
+            complete = false;
+            break;
+          }
+          const double lo = out.aperture[d][static_cast<std::size_t>(f.linear(i))];
+          const double hi = out.aperture[d][static_cast<std::size_t>(f.linear(up))];
+          if (lo < 1 || hi < 1) cut = true;
+          area[d] = (hi - lo) * face_area;
+        }
+        if (!complete || !cut) continue;
+        const Eigen::Vector3d ub = body_velocity_at(3, i);
+        out.boundary_flux[at] = -ub.dot(area);
+      }
+}
+
+double positive_moment(double c, double p, double q, double a, double b) {
+  if (std::abs(p) > std::abs(q)) {
+    std::swap(p, q);
+    std::swap(a, b);
+  }
+  if (q == 0) return std::max(c, 0.0);
+  // int over y of max(c' + q y, 0) = (H2(c' + |q| b) - H2(c' - |q| b)) / |q| with
+  // H2(u) = max(u, 0)^2 / 2, c' = c + p x; over x with H3(u) = max(u, 0)^3 / 6.
+  const double aq = std::abs(q);
+  const auto h2 = [](double u) { return u > 0 ? 0.5 * u * u : 0.0; };
+  const auto h3 = [](double u) { return u > 0 ? u * u * u / 6.0 : 0.0; };
+  double integral;
+  if (std::abs(p) * a < 1e-6 * (std::abs(c) + aq * b)) {
+    integral = 2 * a * (h2(c + aq * b) - h2(c - aq * b)) / aq;
+  } else {
+    integral = (h3(c + aq * b + p * a) - h3(c + aq * b - p * a) - h3(c - aq * b + p * a) +
+                h3(c - aq * b - p * a)) /
+               (aq * p);
+  }
+  return std::max(integral / (4 * a * b), 0.0);
+}
+
+double positive_fraction(double c, double p, double q, double a, double b) {
+  if (std::abs(p) > std::abs(q)) {
+    std::swap(p, q);
+    std::swap(a, b);
+  }
+  if (q == 0) return c > 0 ? 1.0 : 0.0;
+  // For each x the length in y where the function is positive is clamp(alpha + beta x, 0,
+  // 2b); integrate that over [-a, a] with the antiderivative G of clamp(u, 0, H).
+  const double alpha = b + c / std::abs(q), beta = p / std::abs(q), height = 2 * b;
+  const auto antiderivative = [height](double u) {
+    if (u <= 0) return 0.0;
+    if (u <= height) return 0.5 * u * u;
+    return 0.5 * height * height + height * (u - height);
+  };
+  double integral;
+  if (std::abs(beta) < 1e-9) {
+    integral = 2 * a * std::clamp(alpha, 0.0, height);
+  } else {
+    integral = (antiderivative(alpha + beta * a) - antiderivative(alpha - beta * a)) / beta;
+  }
+  return std::clamp(integral / (4 * a * b), 0.0, 1.0);
 }
 
 ImmersedBoundary::ImmersedBoundary(std::array<grid::Axis, 3> axes, grid::StaggeredLayout layout,

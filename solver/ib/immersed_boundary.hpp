@@ -75,7 +75,21 @@ struct ImmersedOptions {
   /// image points (one cell apart) instead of the linear one through one image point;
   /// falls back to linear where the second image point's stencil holds a solid point.
   bool quadratic_reconstruction = false;
+  /// Cut-cell mass balance in the pressure Poisson problem and the velocity correction
+  /// (Seo & Mittal 2011): face apertures from the level set, linear across each face, and
+  /// the flux of the body's motion through the surface in each cut cell (see
+  /// grid::ImmersedConstraints::aperture). Off (default): the staircase balance of whole
+  /// cell faces. Experimental: more accurate drag on closed bodies, but wrong flow rates
+  /// through a lumen cut by pressure faces (docs/immersed-boundaries.md).
+  bool cut_cell = false;
 };
+
+/// Fraction of the rectangle [-a, a] x [-b, b] (a, b > 0) where c + p x + q y > 0: the
+/// aperture of a cell face under a level set that is linear across it (exact for it).
+double positive_fraction(double c, double p, double q, double a, double b);
+/// Mean over that rectangle of max(c + p x + q y, 0): the fluid part's mean level set
+/// times its fraction.
+double positive_moment(double c, double p, double q, double a, double b);
 
 /// Cost of the last update(), in seconds (this rank).
 struct ImmersedTiming {

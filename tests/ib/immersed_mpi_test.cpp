@@ -235,6 +235,9 @@ struct ConstraintMismatch {
   long rows = 0;         // owned constrained points whose row differs (or is missing)
   double weight = 0;     // max |weight difference| over rows with the same stencil points
   double value = 0;      // max |value difference| [m/s]
+  double cut = 0;        // max |difference| of the apertures and flux weights (relative to
+                         // max(1, |weight|); inner points)
+  double flux = 0;       // max |boundary flux difference| of the inner cells [m^3/s]
   std::string first;     // where the first mismatch is
   long compared_states = 0, compared_rows = 0;
 };
@@ -267,6 +270,17 @@ ConstraintMismatch compare_constraints(const grid::ImmersedConstraints& part,
           const auto b = whole.state[c][static_cast<std::size_t>(wl.readable[c].linear(i))];
           bool outer = false;
           for (int d = 0; d < 3; ++d) outer = outer || i[d] == r.lo[d] || i[d] == r.hi[d] - 1;
+          const auto pk = static_cast<std::size_t>(r.linear(i));
+          const auto wk = static_cast<std::size_t>(wl.readable[c].linear(i));
+          if (!outer && part.cut_cell() && whole.cut_cell()) {
+            if (c < 3) {
+              m.cut = std::max(m.cut, std::abs(part.aperture[c][pk] - whole.aperture[c][wk]));
+              const double fa = part.flux_weight[c][pk], fb = whole.flux_weight[c][wk];
+              m.cut = std::max(m.cut, std::abs(fa - fb) / std::max(1.0, std::abs(fb)));
+            } else {
+              m.flux = std::max(m.flux, std::abs(part.boundary_flux[pk] - whole.boundary_flux[wk]));
+            }
+          }
           if (outer && a == grid::PointState::kSolid && b == grid::PointState::kGhost) {
             ++m.outer_layer;
           } else if (a != b) {
@@ -312,8 +326,11 @@ void expect_same_constraints(const ImmersedCase& c, double t) {
   ASSERT_GE(world_size(), 2) << "this test compares 2 ranks with 1: run it under mpiexec -np 2";
   const fluid::FluidSolver world(c.model, fluid::Communicator::kWorld);
   const fluid::FluidSolver self(c.model, fluid::Communicator::kSelf);
-  ib::ImmersedBoundary part(c.model.axes, world.layout(), c.bodies);
-  ib::ImmersedBoundary whole(c.model.axes, self.layout(), c.bodies);
+  // With the cut-cell balance, so that its apertures and fluxes are compared too.
+  ib::ImmersedOptions options;
+  options.cut_cell = true;
+  ib::ImmersedBoundary part(c.model.axes, world.layout(), c.bodies, options);
+  ib::ImmersedBoundary whole(c.model.axes, self.layout(), c.bodies, options);
   if (c.move) {
     c.move(part, t);
     c.move(whole, t);
@@ -325,15 +342,19 @@ void expect_same_constraints(const ImmersedCase& c, double t) {
   const double rows = max_over_world(static_cast<double>(m.rows));
   const double weight = max_over_world(m.weight);
   const double value = max_over_world(m.value);
+  const double cut = max_over_world(m.cut);
+  const double flux = max_over_world(m.flux);
   for (int r = 0; r < world_size(); ++r) {
     MPI_Barrier(MPI_COMM_WORLD);
     if (r != world_rank()) continue;
     std::printf(
         "%s%s, rank %d: %ld of %ld states (and %ld outer-layer ghost/solid) and %ld of %ld "
         "rows differ from the serial ones; max |weight difference| %.2e, max |value "
-        "difference| %.2e m/s%s%s\n",
+        "difference| %.2e m/s; cut cells: max |aperture, flux weight difference| %.2e, max "
+        "|boundary flux difference| %.2e m^3/s%s%s\n",
         c.name.c_str(), at.c_str(), r, m.states, m.compared_states, m.outer_layer, m.rows,
-        m.compared_rows, m.weight, m.value, m.first.empty() ? "" : "; first: ", m.first.c_str());
+        m.compared_rows, m.weight, m.value, m.cut, m.flux,
+        m.first.empty() ? "" : "; first: ", m.first.c_str());
     std::fflush(stdout);
   }
   // The level sets are evaluated at the same coordinates on every partition; only the
@@ -343,6 +364,10 @@ void expect_same_constraints(const ImmersedCase& c, double t) {
   EXPECT_EQ(rows, 0);
   EXPECT_LE(weight, 1e-12);
   EXPECT_LE(value, 1e-12 * c.velocity_scale);
+  EXPECT_LE(cut, 1e-9);
+  double h = 1;
+  for (const auto& a : c.model.axes) h = std::min(h, a.min_width());
+  EXPECT_LE(flux, 1e-12 * c.velocity_scale * h * h);
 }
 
 }  // namespace

@@ -142,10 +142,17 @@ config::Schema fluid_case_schema() {
       .real("atol", 0.0, "", "absolute residual tolerance (0: none)", Range::non_negative())
       .integer("max_iterations", 500, "iteration limit", {1, 100000});
   Schema immersed;
-  immersed.string("reconstruction", "linear",
-                  "ghost values of immersed bodies along the surface normal: linear through "
-                  "one image point, or quadratic through two (docs/immersed-boundaries.md)",
-                  {"linear", "quadratic"});
+  immersed
+      .string("reconstruction", "linear",
+              "ghost values of immersed bodies along the surface normal: linear through "
+              "one image point, or quadratic through two (docs/immersed-boundaries.md)",
+              {"linear", "quadratic"})
+      .string("mass_balance", "staircase",
+              "mass balance of the cells an immersed surface cuts, in the pressure Poisson "
+              "problem: staircase (whole cell faces) or cut-cell (experimental: face "
+              "apertures from the level set and the flux of the body's motion, Seo & Mittal "
+              "2011; docs/immersed-boundaries.md)",
+              {"cut-cell", "staircase"});
   Schema solver;
   solver.section("poisson", poisson, "pressure Poisson solve (CG)")
       .section("immersed", immersed, "immersed-boundary reconstruction")

@@ -169,6 +169,7 @@ struct ImmersedBodies::Impl {
   // The flow at the previous loads() with a control volume (its d/dt term).
   std::optional<FluidSolver::LocalFields> cv_old;
   bool quadratic = false;
+  bool cut_cell = false;
   double cv_old_time = 0;
   Eigen::Vector2d timing = Eigen::Vector2d::Zero();
 
@@ -354,6 +355,7 @@ ImmersedBodies::ImmersedBodies(const std::vector<config::Node>& bodies,
 ImmersedBodies::~ImmersedBodies() = default;
 
 void ImmersedBodies::set_quadratic_reconstruction(bool on) { impl_->quadratic = on; }
+void ImmersedBodies::set_cut_cell(bool on) { impl_->cut_cell = on; }
 
 bool ImmersedBodies::empty() const { return impl_->entries.empty(); }
 
@@ -379,6 +381,7 @@ void ImmersedBodies::attach(FluidSolver& solver, double t) {
   }
   ib::ImmersedOptions options;
   options.quadratic_reconstruction = m.quadratic;
+  options.cut_cell = m.cut_cell;
   m.ib = std::make_unique<ib::ImmersedBoundary>(solver.model().axes, solver.layout(),
                                                 std::move(bodies), options);
   solver.set_immersed(m.ib->constraints());
