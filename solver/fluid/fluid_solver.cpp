@@ -199,12 +199,13 @@ struct FluidSolver::Impl {
     return ib.state[c][readable[c].linear(g)];
   }
   bool fluid(int c, const Index& i) const { return state(c, i) == grid::PointState::kFluid; }
-  /// Fluid fraction of the face at velocity point i of component c (1 without cut cells).
-  double aperture(int c, const Index& i) const {
+  /// Weight of the velocity at point i of component c in the flux through its cell face
+  /// (grid::ImmersedConstraints::flux_weight; 1 without cut cells).
+  double flux_weight(int c, const Index& i) const {
     if (!ib.cut_cell()) return 1.0;
     const grid::GridIndex g{static_cast<int>(i[0]), static_cast<int>(i[1]), static_cast<int>(i[2])};
     if (!readable[c].contains(g)) return 1.0;
-    return ib.aperture[c][readable[c].linear(g)];
+    return ib.flux_weight[c][readable[c].linear(g)];
   }
   static Index to_index(const grid::GridIndex& g) { return {g[0], g[1], g[2]}; }
   void fill_poisson();
@@ -561,12 +562,11 @@ double FluidSolver::Impl::divergence(const std::array<Field3, 3>& uu, const Inde
     const grid::GridIndex g{static_cast<int>(j[0]), static_cast<int>(j[1]), static_cast<int>(j[2])};
     if (!readable[d].contains(g)) return uu[d](j);
     const long k = readable[d].linear(g);
-    if (ib.state[d][k] == grid::PointState::kFluid)
-      return ib.cut_cell() ? ib.aperture[d][k] * uu[d](j) : uu[d](j);
     if (ib.cut_cell()) {  // the mean velocity of the face's fluid part
       const double ub = ib.body_velocity[d][k];
       return ib.aperture[d][k] * ub + ib.flux_weight[d][k] * (uu[d](j) - ub);
     }
+    if (ib.state[d][k] == grid::PointState::kFluid) return uu[d](j);
     return ib.inside[d][k] ? ib.body_velocity[d][k] : uu[d](j);
   };
   for (int d = 0; d < 3; ++d) div += (face(d, shifted(i, d, 1)) - face(d, i)) / ax[d].w(i[d]);
@@ -608,7 +608,7 @@ void FluidSolver::Impl::fill_poisson() {
         const double dist = o > 0 ? g.c(nb) - g.c(i[d]) : g.c(i[d]) - g.c(nb);
         const Index f = o > 0 ? shifted(i, d, 1) : i;
         if (!fluid(d, f)) continue;  // closed by a body
-        const double coef = area * aperture(d, f) / dist;
+        const double coef = area * flux_weight(d, f) / dist;
         const bool outside = !g.periodic && (nb < 0 || nb >= g.n);
         if (outside) {
           const int s = 2 * d + (o > 0 ? 1 : 0);
@@ -965,7 +965,7 @@ void FluidSolver::Impl::project(double dt, StepStats& st) {
         const int s = 2 * d + hi;
         if (bc(s).kind != BoundaryKind::kPressure) continue;
         if (i[d] != (hi ? ax[d].n - 1 : 0)) continue;
-        const double area = vol / ax[d].w(i[d]) * aperture(d, hi ? shifted(i, d, 1) : i);
+        const double area = vol / ax[d].w(i[d]) * flux_weight(d, hi ? shifted(i, d, 1) : i);
         val += 2 * area / ax[d].w(i[d]) * phib[s];
       }
     }

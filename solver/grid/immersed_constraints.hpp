@@ -94,10 +94,13 @@ struct ImmersedConstraints {
   /// part through the body surfaces in it (the body's velocity dotted into their area
   /// vector; 0 for bodies at rest). The mass balance of a cell is then
   ///   sum over its faces of area * flux(face) * (+-1) + boundary_flux = 0,
-  /// flux = aperture * u on fluid faces (the Poisson operator weighs them by the aperture)
-  /// and, on constrained faces, the mean velocity of the face's fluid part from the linear
-  /// profile of the reconstruction: flux = aperture * u_b + flux_weight * (u - u_b), u_b the
-  /// body's velocity there (body_velocity). flux_weight is 1 at fluid points.
+  /// flux = aperture * u_b + flux_weight * (u - u_b): the fluid part's fraction times its
+  /// mean velocity, from the velocity varying linearly along the normal between the body's
+  /// velocity u_b at the surface and the value u at the point (u_b: body_velocity, which
+  /// cut cells also set at fluid points; flux_weight = 1 on whole fluid faces). The same
+  /// weight on fluid and constrained faces keeps a row of cells along a wall balanced
+  /// where its faces change state. The Poisson operator weighs each fluid face by its
+  /// flux_weight.
   std::array<std::vector<double>, 3> aperture, flux_weight;
   std::vector<double> boundary_flux;
   /// Increases whenever the geometry (the states or stencils) changes, so the flow

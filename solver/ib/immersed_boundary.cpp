@@ -556,13 +556,15 @@ void ImmersedBoundary::Impl::cut_cells(grid::ImmersedConstraints& out,
               const Eigen::Vector3d& n = ls.band[static_cast<std::size_t>(k)].normal;
               const double ha = 0.5 * spacing_at(e1, i[e1]), hb = 0.5 * spacing_at(e2, i[e2]);
               a = positive_fraction(ph, n[e1], n[e2], ha, hb);
-              // Constrained point: its value u is linear along the normal from the body's
-              // velocity at the surface (phi = 0) through u at phi = ph, so the mean over
-              // the fluid part (mean phi = moment / a) is u_b + (moment / a / ph)(u - u_b).
-              if (out.state[c][at] != PointState::kFluid)
-                fw[at] = std::abs(ph) > 1e-9 * local_h(i)
-                             ? positive_moment(ph, n[e1], n[e2], ha, hb) / ph
-                             : 0.0;
+              // The velocity varies linearly along the normal from the body's velocity at
+              // the surface (phi = 0) through u at phi = ph (a ghost's reconstruction; the
+              // wall layer at a fluid point), so the mean over the fluid part (mean phi =
+              // moment / a) is u_b + (moment / a / ph)(u - u_b).
+              fw[at] = std::abs(ph) > 1e-9 * local_h(i)
+                           ? positive_moment(ph, n[e1], n[e2], ha, hb) / ph
+                           : 0.0;
+              if (a > 0 && a < 1 && out.state[c][at] == PointState::kFluid)
+                out.body_velocity[c][at] = body_velocity_at(c, i)[c];
             }
           }
           ap[at] = a;

@@ -78,10 +78,9 @@ struct ImmersedOptions {
   /// Cut-cell mass balance in the pressure Poisson problem and the velocity correction
   /// (Seo & Mittal 2011): face apertures from the level set, linear across each face, and
   /// the flux of the body's motion through the surface in each cut cell (see
-  /// grid::ImmersedConstraints::aperture). Off (default): the staircase balance of whole
-  /// cell faces. Experimental: more accurate drag on closed bodies, but wrong flow rates
-  /// through a lumen cut by pressure faces (docs/immersed-boundaries.md).
-  bool cut_cell = false;
+  /// grid::ImmersedConstraints::aperture). Off: the staircase balance of whole cell faces
+  /// (the drag of a sphere at D/h = 10 is 5 % low with it; docs/immersed-boundaries.md).
+  bool cut_cell = true;
 };
 
 /// Fraction of the rectangle [-a, a] x [-b, b] (a, b > 0) where c + p x + q y > 0: the

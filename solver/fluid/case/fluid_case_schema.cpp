@@ -147,11 +147,11 @@ config::Schema fluid_case_schema() {
               "ghost values of immersed bodies along the surface normal: linear through "
               "one image point, or quadratic through two (docs/immersed-boundaries.md)",
               {"linear", "quadratic"})
-      .string("mass_balance", "staircase",
+      .string("mass_balance", "cut-cell",
               "mass balance of the cells an immersed surface cuts, in the pressure Poisson "
-              "problem: staircase (whole cell faces) or cut-cell (experimental: face "
-              "apertures from the level set and the flux of the body's motion, Seo & Mittal "
-              "2011; docs/immersed-boundaries.md)",
+              "problem: cut-cell (face apertures and the fluid part's mean velocity from "
+              "the level set, and the flux of the body's motion; Seo & Mittal 2011) or "
+              "staircase (whole cell faces; docs/immersed-boundaries.md)",
               {"cut-cell", "staircase"});
   Schema solver;
   solver.section("poisson", poisson, "pressure Poisson solve (CG)")

@@ -169,7 +169,7 @@ struct ImmersedBodies::Impl {
   // The flow at the previous loads() with a control volume (its d/dt term).
   std::optional<FluidSolver::LocalFields> cv_old;
   bool quadratic = false;
-  bool cut_cell = false;
+  bool cut_cell = true;
   double cv_old_time = 0;
   Eigen::Vector2d timing = Eigen::Vector2d::Zero();
 

@@ -40,8 +40,7 @@ class ImmersedBodies {
   ImmersedBodies(const std::vector<config::Node>& bodies, const std::filesystem::path& case_file);
   /// Quadratic instead of linear ghost reconstruction (before attach()).
   void set_quadratic_reconstruction(bool on);
-  /// Cut-cell (experimental) or staircase (default) mass balance of the cut cells (before
-  /// attach()).
+  /// Cut-cell (default) or staircase mass balance of the cut cells (before attach()).
   void set_cut_cell(bool on);
   ~ImmersedBodies();
 
