@@ -43,14 +43,6 @@ ib::ImmersedOptions cut_cells() {
   return o;
 }
 
-grid::Axis uniform(double lo, double hi, int n) {
-  grid::AxisSpec s;
-  s.lo = lo;
-  s.hi = hi;
-  s.cells = n;
-  return grid::make_axis(s, {});
-}
-
 // The serial layout of a DMDA with 3 ghost layers on walled axes.
 grid::StaggeredLayout serial_layout(const std::array<grid::Axis, 3>& axes) {
   grid::StaggeredLayout l;
@@ -96,7 +88,8 @@ TEST(CutCell, AperturesOfAPlaneAreExactAndThoseOfASphereConverge) {
   // face's aperture equals the exact fraction to round-off. A sphere: the faces see its
   // tangent plane, so the aperture error falls with h (curvature h / R).
   const int n = 24;
-  const std::array<grid::Axis, 3> axes = {uniform(0, 1, n), uniform(0, 1, n), uniform(0, 1, n)};
+  const std::array<grid::Axis, 3> axes = {grid::uniform_axis(0, 1, n), grid::uniform_axis(0, 1, n),
+                                          grid::uniform_axis(0, 1, n)};
   const grid::StaggeredLayout layout = serial_layout(axes);
   const double h = 1.0 / n, ht = 1.3 * h;
   const Eigen::Vector3d normal = Eigen::Vector3d(0.3, 0.5, 0.81).normalized();
@@ -140,7 +133,8 @@ TEST(CutCell, AperturesOfAPlaneAreExactAndThoseOfASphereConverge) {
   double worst[2];
   for (int level = 0; level < 2; ++level) {
     const int ns = 24 << level;
-    const std::array<grid::Axis, 3> sa = {uniform(0, 1, ns), uniform(0, 1, ns), uniform(0, 1, ns)};
+    const std::array<grid::Axis, 3> sa = {
+        grid::uniform_axis(0, 1, ns), grid::uniform_axis(0, 1, ns), grid::uniform_axis(0, 1, ns)};
     const grid::StaggeredLayout sl = serial_layout(sa);
     ib::Body sphere;
     sphere.name = "sphere";
@@ -184,7 +178,8 @@ TEST(CutCell, UniformFlowMovingWithTheBodyIsDivergenceFree) {
   // balance sum_f A flux_f (+-1) + boundary_flux vanishes, with the flux of each constrained
   // face from its flux weight (u = u_b there) and fluid faces carrying aperture * U.
   const int n = 20;
-  const std::array<grid::Axis, 3> axes = {uniform(0, 1, n), uniform(0, 1, n), uniform(0, 1, n)};
+  const std::array<grid::Axis, 3> axes = {grid::uniform_axis(0, 1, n), grid::uniform_axis(0, 1, n),
+                                          grid::uniform_axis(0, 1, n)};
   const grid::StaggeredLayout layout = serial_layout(axes);
   const Eigen::Vector3d velocity(0.7, -0.4, 0.25);
   ib::Body body;
