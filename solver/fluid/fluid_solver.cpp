@@ -557,7 +557,8 @@ double FluidSolver::Impl::divergence(const std::array<Field3, 3>& uu, const Inde
     for (int d = 0; d < 3; ++d) div += (uu[d](shifted(i, d, 1)) - uu[d](i)) / ax[d].w(i[d]);
     return div;
   }
-  // Faces inside a body carry the body's velocity: no flux through a body at rest.
+  // Cut cells: the fluid part's mean velocity times its fraction. Staircase: faces inside a
+  // body between two fluid cells carry the body's velocity (no flux through a body at rest).
   auto face = [&](int d, const Index& j) {
     const grid::GridIndex g{static_cast<int>(j[0]), static_cast<int>(j[1]), static_cast<int>(j[2])};
     if (!readable[d].contains(g)) return uu[d](j);
@@ -1088,7 +1089,8 @@ void FluidSolver::set_immersed(grid::ImmersedConstraints constraints) {
            (static_cast<long>(constraints.body_velocity[c].size()) != m.readable[c].size() ||
             static_cast<long>(constraints.inside[c].size()) != m.readable[c].size() ||
             (constraints.cut_cell() &&
-             static_cast<long>(constraints.aperture[c].size()) != m.readable[c].size()))) ||
+             (static_cast<long>(constraints.aperture[c].size()) != m.readable[c].size() ||
+              static_cast<long>(constraints.flux_weight[c].size()) != m.readable[c].size())))) ||
           (c == 3 && constraints.cut_cell() &&
            static_cast<long>(constraints.boundary_flux.size()) != m.readable[3].size())) {
         throw Error(

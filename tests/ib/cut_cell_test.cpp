@@ -57,6 +57,22 @@ grid::StaggeredLayout serial_layout(const std::array<grid::Axis, 3>& axes) {
   return l;
 }
 
+// Calls f(d, i, x, aperture) for every owned face point of every velocity set.
+template <class F>
+void for_each_face(const std::array<grid::Axis, 3>& axes, const grid::StaggeredLayout& layout,
+                   const grid::ImmersedConstraints& c, F f) {
+  for (int d = 0; d < 3; ++d) {
+    grid::GridIndex i;
+    for (i[2] = 0; i[2] < layout.owned[d].hi[2]; ++i[2])
+      for (i[1] = 0; i[1] < layout.owned[d].hi[1]; ++i[1])
+        for (i[0] = 0; i[0] < layout.owned[d].hi[0]; ++i[0]) {
+          Eigen::Vector3d x;
+          for (int e = 0; e < 3; ++e) x[e] = ib::node_coordinate(axes[e], i[e], e == d);
+          f(d, i, x, c.aperture[d][static_cast<std::size_t>(layout.readable[d].linear(i))]);
+        }
+  }
+}
+
 }  // namespace
 
 TEST(CutCell, FractionAndMomentOfALinearLevelSetAreExact) {
@@ -106,23 +122,16 @@ TEST(CutCell, AperturesOfAPlaneAreExactAndThoseOfASphereConverge) {
   {
     ib::ImmersedBoundary bodies(axes, layout, {plate}, cut_cells());
     const grid::ImmersedConstraints c = bodies.constraints();
-    for (int d = 0; d < 3; ++d) {
-      const int e1 = (d + 1) % 3, e2 = (d + 2) % 3;
-      const Eigen::Vector3d& m = normal;
-      grid::GridIndex i;
-      for (i[2] = 0; i[2] < layout.owned[d].hi[2]; ++i[2])
-        for (i[1] = 0; i[1] < layout.owned[d].hi[1]; ++i[1])
-          for (i[0] = 0; i[0] < layout.owned[d].hi[0]; ++i[0]) {
-            Eigen::Vector3d x;
-            for (int e = 0; e < 3; ++e) x[e] = ib::node_coordinate(axes[e], i[e], e == d);
-            const double s = m.dot(x - x0);
-            const double exact = ib::positive_fraction(s - ht, m[e1], m[e2], h / 2, h / 2) +
-                                 ib::positive_fraction(-s - ht, -m[e1], -m[e2], h / 2, h / 2);
-            const double a = c.aperture[d][static_cast<std::size_t>(layout.readable[d].linear(i))];
-            worst_plane = std::max(worst_plane, std::abs(a - exact));
-            cut += exact > 0 && exact < 1;
-          }
-    }
+    for_each_face(axes, layout, c,
+                  [&](int d, const grid::GridIndex&, const Eigen::Vector3d& x, double a) {
+                    const int e1 = (d + 1) % 3, e2 = (d + 2) % 3;
+                    const double s = normal.dot(x - x0);
+                    const double exact =
+                        ib::positive_fraction(s - ht, normal[e1], normal[e2], h / 2, h / 2) +
+                        ib::positive_fraction(-s - ht, -normal[e1], -normal[e2], h / 2, h / 2);
+                    worst_plane = std::max(worst_plane, std::abs(a - exact));
+                    cut += exact > 0 && exact < 1;
+                  });
   }
   std::printf("tilted plate: %d cut faces, max |aperture - exact| %.2e\n", cut, worst_plane);
   EXPECT_GT(cut, 1000);
@@ -143,30 +152,22 @@ TEST(CutCell, AperturesOfAPlaneAreExactAndThoseOfASphereConverge) {
     const grid::ImmersedConstraints c = bodies.constraints();
     const double hs = 1.0 / ns;
     worst[level] = 0;
-    for (int d = 0; d < 3; ++d) {
-      const int e1 = (d + 1) % 3, e2 = (d + 2) % 3;
-      grid::GridIndex i;
-      for (i[2] = 0; i[2] < sl.owned[d].hi[2]; ++i[2])
-        for (i[1] = 0; i[1] < sl.owned[d].hi[1]; ++i[1])
-          for (i[0] = 0; i[0] < sl.owned[d].hi[0]; ++i[0]) {
-            Eigen::Vector3d x;
-            for (int e = 0; e < 3; ++e) x[e] = ib::node_coordinate(sa[e], i[e], e == d);
-            // The exact fraction of the face outside the sphere, by midpoint quadrature.
-            const double phi = (x - centre).norm() - radius;
-            if (std::abs(phi) > hs) continue;
-            constexpr int kQ = 40;
-            int outside = 0;
-            for (int p = 0; p < kQ; ++p)
-              for (int q = 0; q < kQ; ++q) {
-                Eigen::Vector3d y = x;
-                y[e1] += ((p + 0.5) / kQ - 0.5) * hs;
-                y[e2] += ((q + 0.5) / kQ - 0.5) * hs;
-                outside += (y - centre).norm() > radius;
-              }
-            const double a = c.aperture[d][static_cast<std::size_t>(sl.readable[d].linear(i))];
-            worst[level] = std::max(worst[level], std::abs(a - outside / double(kQ * kQ)));
-          }
-    }
+    for_each_face(sa, sl, c,
+                  [&](int d, const grid::GridIndex&, const Eigen::Vector3d& x, double a) {
+                    const int e1 = (d + 1) % 3, e2 = (d + 2) % 3;
+                    // The exact fraction of the face outside the sphere, by midpoint quadrature.
+                    if (std::abs((x - centre).norm() - radius) > hs) return;
+                    constexpr int kQ = 40;
+                    int outside = 0;
+                    for (int p = 0; p < kQ; ++p)
+                      for (int q = 0; q < kQ; ++q) {
+                        Eigen::Vector3d y = x;
+                        y[e1] += ((p + 0.5) / kQ - 0.5) * hs;
+                        y[e2] += ((q + 0.5) / kQ - 0.5) * hs;
+                        outside += (y - centre).norm() > radius;
+                      }
+                    worst[level] = std::max(worst[level], std::abs(a - outside / double(kQ * kQ)));
+                  });
     std::printf("sphere, R / h = %.1f: max |aperture - exact| %.4f\n", radius * ns, worst[level]);
   }
   EXPECT_LT(worst[0], 0.08);
