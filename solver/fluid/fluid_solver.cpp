@@ -1753,6 +1753,81 @@ void FluidSolver::write_fields(
   VecDestroy(&pressure);
 }
 
+namespace {
+
+std::vector<double> owned_values(Vec v) {
+  PetscInt n = 0;
+  VS_PETSC(VecGetLocalSize(v, &n));
+  const PetscScalar* a = nullptr;
+  VS_PETSC(VecGetArrayRead(v, &a));
+  std::vector<double> out(a, a + n);
+  VS_PETSC(VecRestoreArrayRead(v, &a));
+  return out;
+}
+
+void set_owned_values(Vec v, const std::vector<double>& values, const char* what) {
+  PetscInt n = 0;
+  VS_PETSC(VecGetLocalSize(v, &n));
+  if (static_cast<std::size_t>(n) != values.size()) {
+    throw Error(fmt::format("FluidSolver::restore: the state holds {} values of {} where this "
+                            "rank owns {}",
+                            values.size(), what, n),
+                {}, "restore a state taken from this solver (same grid and ranks)");
+  }
+  PetscScalar* a = nullptr;
+  VS_PETSC(VecGetArray(v, &a));
+  std::copy(values.begin(), values.end(), a);
+  VS_PETSC(VecRestoreArray(v, &a));
+}
+
+}  // namespace
+
+FluidSolver::State FluidSolver::state() const {
+  const Impl& m = *impl_;
+  State s;
+  for (int c = 0; c < 3; ++c) {
+    s.u[c] = owned_values(m.u[c]);
+    s.convection[c] = owned_values(m.n_old[c]);
+  }
+  s.p = owned_values(m.p);
+  s.phi = owned_values(m.phi);
+  s.time = m.time;
+  s.dt_old = m.dt_old;
+  s.steps = m.steps;
+  s.have_old = m.have_old;
+  s.pressure_now = m.pressure_now;
+  s.immersed = m.ib;
+  s.fresh = m.fresh;
+  s.any_fresh = m.any_fresh;
+  return s;
+}
+
+void FluidSolver::restore(const State& s) {
+  Impl& m = *impl_;
+  const char* names[] = {"u", "v", "w"};
+  for (int c = 0; c < 3; ++c) {
+    set_owned_values(m.u[c], s.u[c], names[c]);
+    set_owned_values(m.n_old[c], s.convection[c], "the convection term");
+  }
+  set_owned_values(m.p, s.p, "p");
+  set_owned_values(m.phi, s.phi, "the pressure increment");
+  m.time = s.time;
+  m.dt_old = s.dt_old;
+  m.steps = s.steps;
+  m.have_old = s.have_old;
+  m.pressure_now = s.pressure_now;
+  m.cached_rate_step = -1;
+  m.fresh = s.fresh;
+  m.any_fresh = s.any_fresh;
+  const bool rebuild =
+      s.immersed.empty() != m.ib.empty() || s.immersed.geometry_version != m.ib.geometry_version;
+  m.ib = s.immersed;
+  if (rebuild) {
+    m.fill_poisson();
+    m.helmholtz_dt = -1;
+  }
+}
+
 void FluidSolver::write_checkpoint(
     const std::filesystem::path& h5,
     const std::vector<std::pair<std::string, double>>& extras) const {

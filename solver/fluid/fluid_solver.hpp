@@ -114,6 +114,25 @@ class FluidSolver {
   void write_fields(
       const std::filesystem::path& h5,
       const std::vector<std::pair<std::string, std::vector<double>>>& extra = {}) const;
+  /// The solver's state in memory: this rank's owned field values, the time and step
+  /// history, and the immersed constraints in effect. restore() returns the solver to it
+  /// bitwise (the same solver object, any number of times): a strongly coupled FSI step
+  /// advances the flow from the start-of-step state in every subiteration.
+  struct State {
+    std::array<std::vector<double>, 3> u, convection;  ///< owned values, PETSc order
+    std::vector<double> p, phi;                        ///< pressure, last pressure increment
+    double time = 0, dt_old = 0;
+    long steps = 0;
+    bool have_old = false;
+    std::array<double, 6> pressure_now{};
+    grid::ImmersedConstraints immersed;
+    std::array<std::vector<char>, 3> fresh;  ///< points uncovered since the last step
+    bool any_fresh = false;
+  };
+  State state() const;
+  /// Throws when `s` was taken from a solver with another grid or rank layout.
+  void restore(const State& s);
+
   /// Everything needed to continue bitwise on the same rank count, plus named scalars of
   /// the caller (e.g. Windkessel states) stored as attributes of /state.
   void write_checkpoint(const std::filesystem::path& h5,

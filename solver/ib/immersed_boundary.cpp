@@ -449,8 +449,9 @@ grid::ImmersedConstraints ImmersedBoundary::Impl::build() {
 
     // Least-squares reconstruction (see the header): the terms of row (fluid points near xb
     // and their weights) and its value, or false where they do not determine a quadratic.
-    std::vector<std::pair<GridIndex, Eigen::Vector3d>> near;
-    std::vector<double> near_weight;
+    using Vector9 = Eigen::Matrix<double, 9, 1>;
+    std::vector<std::pair<GridIndex, Vector9>> near;  // candidate and its weighted monomials
+    std::array<std::vector<double>, 3> offset;        // candidate coordinate - xb, per axis
     // The candidates lie within `reach` indices of the constrained point (the ghost width
     // of the layout), so every rank reads all of them and builds the serial row.
     int reach = std::numeric_limits<int>::max();
@@ -458,7 +459,6 @@ grid::ImmersedConstraints ImmersedBoundary::Impl::build() {
     auto least_squares = [&](const GridIndex& at, const Eigen::Vector3d& xb,
                              const Eigen::Vector3d& n, double d, double h, double ub, double tol,
                              grid::ConstrainedPoint& row, std::vector<grid::StencilTerm>& flat) {
-      using Vector9 = Eigen::Matrix<double, 9, 1>;
       const auto monomials = [](const Eigen::Vector3d& q) {
         Vector9 v;
         v << q[0], q[1], q[2], q[0] * q[1], q[0] * q[2], q[1] * q[2], q[0] * q[0], q[1] * q[1],
@@ -468,7 +468,6 @@ grid::ImmersedConstraints ImmersedBoundary::Impl::build() {
       const double radius0 = options.reconstruction_radius_cells * h;
       for (const double radius : {radius0, 1.5 * radius0}) {
         near.clear();
-        near_weight.clear();
         std::array<int, 3> lo{}, hi{};
         for (int e = 0; e < 3; ++e) {
           const auto& cd = coord[e];
@@ -478,34 +477,46 @@ grid::ImmersedConstraints ImmersedBoundary::Impl::build() {
               static_cast<int>(std::upper_bound(cd.begin(), cd.end(), xb[e] + radius) - cd.begin());
           lo[e] = std::max({valid[e].first, first + r.lo[e], at[e] - reach});
           hi[e] = std::min({valid[e].second, last - 1 + r.lo[e], at[e] + reach});
+          offset[e].clear();
+          for (int k = lo[e]; k <= hi[e]; ++k) offset[e].push_back(coord[e][k - r.lo[e]] - xb[e]);
         }
+        const double r2 = radius * radius, inv_h = 1 / h;
         Eigen::Matrix<double, 9, 9> normal = Eigen::Matrix<double, 9, 9>::Zero();
         GridIndex j;
-        for (j[2] = lo[2]; j[2] <= hi[2]; ++j[2])
-          for (j[1] = lo[1]; j[1] <= hi[1]; ++j[1])
-            for (j[0] = lo[0]; j[0] <= hi[0]; ++j[0]) {
-              if (st[r.linear(j)] != PointState::kFluid) continue;
-              Eigen::Vector3d dx;
-              for (int e = 0; e < 3; ++e) dx[e] = coord[e][j[e] - r.lo[e]] - xb[e];
-              if (dx.squaredNorm() > radius * radius || dx.dot(n) <= -tol) continue;
-              const Eigen::Vector3d q = dx / h;
+        for (j[2] = lo[2]; j[2] <= hi[2]; ++j[2]) {
+          const double dz = offset[2][static_cast<std::size_t>(j[2] - lo[2])];
+          for (j[1] = lo[1]; j[1] <= hi[1]; ++j[1]) {
+            const double dy = offset[1][static_cast<std::size_t>(j[1] - lo[1])];
+            const double ryz = dy * dy + dz * dz, nyz = dy * n[1] + dz * n[2];
+            if (ryz > r2) continue;
+            j[0] = lo[0];
+            const long base = r.linear(j);
+            for (int k = 0; k <= hi[0] - lo[0]; ++k) {
+              const double dx = offset[0][static_cast<std::size_t>(k)];
+              if (ryz + dx * dx > r2 || dx * n[0] + nyz <= -tol) continue;
+              if (st[static_cast<std::size_t>(base + k)] != PointState::kFluid) continue;
+              const Eigen::Vector3d q = Eigen::Vector3d(dx, dy, dz) * inv_h;
               const double w = 1.0 / (0.25 + q.squaredNorm());
               const Vector9 v = monomials(q);
-              normal.noalias() += w * v * v.transpose();
-              near.emplace_back(j, q);
-              near_weight.push_back(w);
+              normal.selfadjointView<Eigen::Lower>().rankUpdate(v, w);
+              GridIndex jk = j;
+              jk[0] += k;
+              near.emplace_back(jk, w * v);
             }
+          }
+        }
         if (2 * near.size() < 3 * 9) continue;  // under 1.5 points per coefficient
-        Eigen::ColPivHouseholderQR<Eigen::Matrix<double, 9, 9>> qr(normal);
-        qr.setThreshold(1e-10);
-        if (qr.rank() < 9) continue;
-        const Vector9 y = qr.solve(monomials(d * n / h));
+        Eigen::LLT<Eigen::Matrix<double, 9, 9>> llt(normal);
+        if (llt.info() != Eigen::Success) continue;
+        const auto lii = llt.matrixLLT().diagonal();
+        if (!(lii.minCoeff() > 1e-5 * lii.maxCoeff())) continue;
+        const Vector9 y = llt.solve(monomials(d * n / h));
         row.first = static_cast<int>(flat.size());
         row.terms = 0;
         double total = 0;
-        for (std::size_t k = 0; k < near.size(); ++k) {
-          const double w = near_weight[k] * monomials(near[k].second).dot(y);
-          flat.push_back({near[k].first, w});
+        for (const auto& [index, wv] : near) {
+          const double w = wv.dot(y);
+          flat.push_back({index, w});
           ++row.terms;
           total += w;
         }
@@ -523,6 +534,11 @@ grid::ImmersedConstraints ImmersedBoundary::Impl::build() {
           if (s == PointState::kFluid) continue;
           grid::ConstrainedPoint row;
           row.index = p;
+          if (s == PointState::kSolid) {  // the body's velocity (no fluid neighbour)
+            row.value = bv[static_cast<std::size_t>(r.linear(p))];
+            out.rows[c].push_back(row);
+            continue;
+          }
           const Eigen::Vector3d x = position(c, p);
           const int b = owner[c][r.linear(p)];
           const BandPoint* bp = nullptr;
@@ -533,7 +549,7 @@ grid::ImmersedConstraints ImmersedBoundary::Impl::build() {
             if (k >= 0)
               bp = &sets[static_cast<std::size_t>(b)][c].band[static_cast<std::size_t>(k)];
           }
-          if (s == PointState::kSolid || bp == nullptr) {
+          if (bp == nullptr) {
             row.value = bv[static_cast<std::size_t>(r.linear(p))];
             out.rows[c].push_back(row);
             continue;
@@ -617,6 +633,10 @@ grid::ImmersedConstraints ImmersedBoundary::Impl::build() {
 template <class LocalH>
 void ImmersedBoundary::Impl::cut_cells(grid::ImmersedConstraints& out,
                                        const LocalH& local_h) const {
+  // The largest spacing: points farther than it from every surface skip local_h.
+  double h_max = 0;
+  for (int d = 0; d < 3; ++d)
+    for (int k = 0; k < axes[d].cells(); ++k) h_max = std::max(h_max, axes[d].width(k));
   for (int c = 0; c < 3; ++c) {
     const IndexBox& r = layout.readable[c];
     auto& ap = out.aperture[c];
@@ -632,7 +652,7 @@ void ImmersedBoundary::Impl::cut_cells(grid::ImmersedConstraints& out,
           const double ph = phi[c][at];
           const int b = owner[c][at];
           double a = ph > 0 ? 1.0 : 0.0;
-          if (b >= 0 && std::abs(ph) < local_h(i)) {
+          if (b >= 0 && std::abs(ph) < h_max && std::abs(ph) < local_h(i)) {
             const LevelSet& ls = sets[static_cast<std::size_t>(b)][c];
             const int k = ls.band_of[static_cast<std::size_t>(box[c].linear(i))];
             if (k >= 0) {
@@ -662,6 +682,10 @@ void ImmersedBoundary::Impl::cut_cells(grid::ImmersedConstraints& out,
       for (i[0] = r.lo[0]; i[0] < r.hi[0]; ++i[0]) {
         const auto at = static_cast<std::size_t>(r.linear(i));
         if (out.state[3][at] != PointState::kFluid || owner[3][at] < 0) continue;
+        // A cut face lies within a cell of the surface: cells beyond the band have none.
+        if (sets[static_cast<std::size_t>(owner[3][at])][3]
+                .band_of[static_cast<std::size_t>(box[3].linear(i))] < 0)
+          continue;
         // The area vector of the fluid part's faces; the body surface in the cell closes it.
         Eigen::Vector3d area = Eigen::Vector3d::Zero();
         bool cut = false, complete = true;

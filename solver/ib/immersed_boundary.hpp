@@ -37,8 +37,9 @@
 // exact for every quadratic velocity field (the linear and quadratic reconstructions are
 // not, since their image values come from trilinear interpolation), so the viscous term
 // beside the wall and the pressure that balances it converge at second order. Where the
-// points (at least 1.5 per coefficient) do not determine the quadratic, the ball grows
-// once by 1.5, then the linear reconstruction is used. Candidates lie within the layout's
+// points (at least 1.5 per coefficient) do not determine the quadratic (the Cholesky
+// factor of A^T W A has a pivot below 1e-5 of the largest), the ball grows once by 1.5,
+// then the linear reconstruction is used. Candidates lie within the layout's
 // ghost width (in indices) of the constrained point, so each rank builds the serial rows.
 //
 // Periodic directions: the level sets are evaluated at the unwrapped coordinates of the

@@ -124,3 +124,72 @@ TEST(ImmersedFlow, PoiseuilleThroughAnImmersedPipeCutByTheBoxFaces) {
   EXPECT_NEAR(s[0][0], centre_velocity, 0.02 * centre_velocity);
   EXPECT_NEAR(outflow, inflow, 0.005 * inflow);
 }
+
+// FluidSolver::state() / restore() as a strongly coupled FSI step uses them: every
+// subiteration restores the start-of-step state and advances it with another trial
+// position of a moving body. After three trials the solver must hold bitwise what a second
+// solver holds that went to the last trial position directly (fields, and the body cells
+// the moving sphere uncovered, which depend on the geometry at the start of the step).
+TEST(ImmersedFlow, RestoredStateRepeatsAStepWithAnotherGeometryBitwise) {
+  const int n = 16;
+  const double h = 1.0 / n;
+  fluid::FluidModel m;
+  m.axes = {grid::uniform_axis(0, 1, n, true), grid::uniform_axis(0, 1, n, false),
+            grid::uniform_axis(0, 1, n, true)};
+  m.density = 1;
+  m.viscosity = 0.01;
+  for (int s : {0, 1, 4, 5}) m.boundaries[s].kind = fluid::BoundaryKind::kPeriodic;
+  m.settings.ghost_width = 3;
+  m.settings.poisson_pc = fluid::PoissonPreconditioner::kBoomerAmg;
+  const Eigen::Vector3d velocity(0.5, 0.1, 0);
+  const mesh::SurfaceMesh sphere = mesh::make_sphere_surface({0.5, 0.5, 0.5}, 0.2, 3);
+  auto shifted = [&](double t) {
+    Eigen::Matrix3Xd p = sphere.points;
+    p.colwise() += velocity * t;
+    return p;
+  };
+  ib::Body body;
+  body.name = "sphere";
+  body.kind = ib::SurfaceKind::kSolid;
+  body.surface = sphere;
+  body.velocity_field = [velocity](const Eigen::Vector3d&) { return velocity; };
+
+  fluid::FluidSolver a(m, fluid::Communicator::kSelf), b(m, fluid::Communicator::kSelf);
+  ib::ImmersedBoundary bodies_a(m.axes, a.layout(), {body});
+  ib::ImmersedBoundary bodies_b(m.axes, b.layout(), {body});
+  a.set_immersed(bodies_a.constraints());
+  b.set_immersed(bodies_b.constraints());
+  a.initialize(0);
+  b.initialize(0);
+  const double dt = 0.4 * h;  // the sphere moves 0.2 cells per step: cells change state
+  for (int k = 1; k <= 3; ++k) {
+    for (auto [solver, bodies] : {std::pair{&a, &bodies_a}, std::pair{&b, &bodies_b}}) {
+      bodies->move_body(0, shifted(k * dt));
+      solver->set_immersed(bodies->constraints());
+      solver->step(dt);
+    }
+  }
+  ASSERT_EQ(a.max_difference(b)[0], 0.0);
+
+  const fluid::FluidSolver::State start = a.state();
+  const double end_time = 4 * dt;
+  for (double trial : {0.7, 1.3, 1.0}) {  // positions at end_time, as fractions of the move
+    a.restore(start);
+    bodies_a.move_body(0, shifted(3 * dt + trial * dt));
+    a.set_immersed(bodies_a.constraints());
+    a.step(dt);
+    EXPECT_DOUBLE_EQ(a.time(), end_time);
+  }
+  bodies_b.move_body(0, shifted(end_time));
+  b.set_immersed(bodies_b.constraints());
+  b.step(dt);
+  const Eigen::Vector2d diff = a.max_difference(b);
+  std::printf("after 3 trial subiterations: max |du| %.3e, max |dp| %.3e\n", diff[0], diff[1]);
+  EXPECT_EQ(diff[0], 0.0);
+  EXPECT_EQ(diff[1], 0.0);
+  EXPECT_EQ(a.step_count(), b.step_count());
+
+  // Without the restore, the trials would have advanced the flow: the check above sees it.
+  a.step(dt);
+  EXPECT_GT(a.max_difference(b)[0], 0.0);
+}
