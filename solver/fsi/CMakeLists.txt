@@ -4,3 +4,9 @@
 add_library(valvesim_fsi_accel accelerator.cpp)
 valvesim_target_defaults(valvesim_fsi_accel)
 target_link_libraries(valvesim_fsi_accel PUBLIC valvesim_core Eigen3::Eigen)
+
+# The interface transfer between the solid mesh and the immersed surface (interface.hpp):
+# positions, velocities and accelerations to the fluid, consistent nodal forces back.
+add_library(valvesim_fsi_interface interface.cpp)
+valvesim_target_defaults(valvesim_fsi_interface)
+target_link_libraries(valvesim_fsi_interface PUBLIC valvesim_mesh valvesim_core Eigen3::Eigen)
