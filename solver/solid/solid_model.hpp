@@ -85,6 +85,10 @@ struct SolidModel {
   std::vector<TractionLoad> tractions;
   std::vector<BodyForce> body_forces;
   FaceTractionField traction_field;
+  /// Forces per dof (3 per node, node-major; empty: none), dead over a solve and set by
+  /// the caller between solves, e.g. the consistent nodal forces of the fluid's tractions
+  /// (fsi::Interface::nodal_forces). No amplitude.
+  Eigen::VectorXd nodal_force_field;
   std::vector<DisplacementConstraint> constraints;
 
   int num_dofs() const { return 3 * static_cast<int>(mesh.num_nodes()); }

@@ -293,43 +293,95 @@ bool run_static(SolidSystem& system, SolidState& state, const StaticSettings& se
   return true;
 }
 
+DynamicIntegrator::DynamicIntegrator(SolidSystem& system, const DynamicSettings& settings,
+                                     const NewtonSettings& newton)
+    : system_(system), newton_(newton), beta_(settings.beta), gamma_(settings.gamma) {
+  if (settings.scheme == DynamicScheme::kGeneralizedAlpha) {
+    const double rho = settings.rho_inf;
+    am_ = (2 * rho - 1) / (rho + 1);
+    af_ = rho / (rho + 1);
+    beta_ = 0.25 * (1 - am_ + af_) * (1 - am_ + af_);
+    gamma_ = 0.5 - am_ + af_;
+  }
+}
+
+const AssembledForces& DynamicIntegrator::start(SolidState& state) {
+  // Initial acceleration from equilibrium on the free dofs.
+  system_.apply_constraints(state, state.time);
+  system_.assemble(state, state.time, true, forces_);
+  // Constrained dofs keep their given acceleration (zero by default).
+  system_.clear_tangent();
+  system_.add_mass_to_tangent(1.0);
+  system_.factorize();
+  Eigen::VectorXd constrained_a = state.a;
+  for (int i = 0; i < system_.num_dofs(); ++i) {
+    if (system_.equations()[i] >= 0) constrained_a(i) = 0;
+  }
+  const Eigen::VectorXd rhs =
+      system_.free_part(forces_.external - forces_.internal - system_.mass_times(constrained_a));
+  const Eigen::VectorXd a_free = system_.solve(rhs);
+  Eigen::VectorXd a_full = state.a;
+  for (int i = 0; i < system_.num_dofs(); ++i) {
+    if (system_.equations()[i] >= 0) a_full(i) = a_free(system_.equations()[i]);
+  }
+  state.a = a_full;
+  fint_n_ = forces_.internal;
+  fext_n_ = forces_.external;
+  started_ = true;
+  return forces_;
+}
+
+bool DynamicIntegrator::advance(const SolidState& from, double h, SolidState& to, StepInfo& info,
+                                std::string& reason) {
+  if (!started_) throw std::logic_error("DynamicIntegrator::advance before start()");
+  if (!(h > 0)) throw std::invalid_argument("DynamicIntegrator::advance: h must be positive");
+  const double am = am_, af = af_, beta = beta_, gamma = gamma_;
+  const double t1 = from.time + h;
+  const Eigen::VectorXd& un = from.u;
+  const Eigen::VectorXd& vn = from.v;
+  const Eigen::VectorXd& an = from.a;
+  const double c0 = 1.0 / (beta * h * h);
+  // Newmark relations for all dofs, given u_{n+1}.
+  auto kinematics = [&](SolidState& st) {
+    st.a = c0 * (st.u - un - h * vn) - (0.5 / beta - 1) * an;
+    st.v = vn + h * ((1 - gamma) * an + gamma * st.a);
+  };
+  const Assembler assemble = [&](SolidState& st, bool tangent, Residual& r) {
+    kinematics(st);
+    system_.assemble(st, t1, tangent, forces_, 1 - af);
+    if (tangent) system_.add_mass_to_tangent((1 - am) * c0);
+    const Eigen::VectorXd am_acc = (1 - am) * st.a + am * an;
+    const Eigen::VectorXd full = (1 - af) * (forces_.external - forces_.internal) +
+                                 af * (fext_n_ - fint_n_) - system_.mass_times(am_acc);
+    r.free = system_.free_part(full);
+    r.norm = r.free.norm();
+    r.scale = std::max(
+        {forces_.internal_scale, forces_.external.norm(), system_.mass_times(st.a).norm(), 1e-300});
+  };
+  to = from;
+  to.time = t1;
+  // Predictor: constant acceleration (u_{n+1} = u_n + h v_n + h^2 a_n / 2); constraints at t1.
+  to.u = un + h * vn + 0.5 * h * h * an;
+  system_.apply_constraints(to, t1);
+  info = StepInfo{};
+  info.time = t1;
+  info.increment = h;
+  return try_newton(system_, to, newton_, assemble, info, reason);
+}
+
+void DynamicIntegrator::accept() {
+  fint_n_ = forces_.internal;
+  fext_n_ = forces_.external;
+}
+
 bool run_dynamic(SolidSystem& system, SolidState& state, const DynamicSettings& settings,
                  const NewtonSettings& newton, const StepCallback& on_step,
                  ConvergenceFailure* failure) {
   if (!(settings.dt > 0)) throw std::invalid_argument("dt must be positive");
-  double am = 0, af = 0, beta = settings.beta, gamma = settings.gamma;
-  if (settings.scheme == DynamicScheme::kGeneralizedAlpha) {
-    const double rho = settings.rho_inf;
-    am = (2 * rho - 1) / (rho + 1);
-    af = rho / (rho + 1);
-    beta = 0.25 * (1 - am + af) * (1 - am + af);
-    gamma = 0.5 - am + af;
-  }
-  AssembledForces forces;
-  // Initial acceleration from equilibrium on the free dofs.
-  system.apply_constraints(state, state.time);
-  system.assemble(state, state.time, true, forces);
-  {
-    // Constrained dofs keep their given acceleration (zero by default).
-    system.clear_tangent();
-    system.add_mass_to_tangent(1.0);
-    system.factorize();
-    Eigen::VectorXd constrained_a = state.a;
-    for (int i = 0; i < system.num_dofs(); ++i) {
-      if (system.equations()[i] >= 0) constrained_a(i) = 0;
-    }
-    const Eigen::VectorXd rhs =
-        system.free_part(forces.external - forces.internal - system.mass_times(constrained_a));
-    const Eigen::VectorXd a_free = system.solve(rhs);
-    Eigen::VectorXd a_full = state.a;
-    for (int i = 0; i < system.num_dofs(); ++i) {
-      if (system.equations()[i] >= 0) a_full(i) = a_free(system.equations()[i]);
-    }
-    state.a = a_full;
-  }
-  Eigen::VectorXd fint_n = forces.internal, fext_n = forces.external;
+  DynamicIntegrator integrator(system, settings, newton);
   {
     // Step 0: the initial state with its equilibrium acceleration.
+    const AssembledForces& forces = integrator.start(state);
     StepInfo initial;
     initial.time = state.time;
     initial.converged = true;
@@ -350,38 +402,8 @@ bool run_dynamic(SolidSystem& system, SolidState& state, const DynamicSettings& 
     int cutbacks = 0;
     std::string reason;
     for (;;) {
-      const double t1 = saved.time + h;
-      const Eigen::VectorXd& un = saved.u;
-      const Eigen::VectorXd& vn = saved.v;
-      const Eigen::VectorXd& an = saved.a;
-      const double c0 = 1.0 / (beta * h * h);
-      // Newmark relations for all dofs, given u_{n+1}.
-      auto kinematics = [&](SolidState& st) {
-        st.a = c0 * (st.u - un - h * vn) - (0.5 / beta - 1) * an;
-        st.v = vn + h * ((1 - gamma) * an + gamma * st.a);
-      };
-      const Assembler assemble = [&](SolidState& st, bool tangent, Residual& r) {
-        kinematics(st);
-        system.assemble(st, t1, tangent, forces, 1 - af);
-        if (tangent) system.add_mass_to_tangent((1 - am) * c0);
-        const Eigen::VectorXd am_acc = (1 - am) * st.a + am * an;
-        const Eigen::VectorXd full = (1 - af) * (forces.external - forces.internal) +
-                                     af * (fext_n - fint_n) - system.mass_times(am_acc);
-        r.free = system.free_part(full);
-        r.norm = r.free.norm();
-        r.scale = std::max({forces.internal_scale, forces.external.norm(),
-                            system.mass_times(st.a).norm(), 1e-300});
-      };
-      state = saved;
-      state.time = t1;
-      // Predictor: constant velocity (u_{n+1} = u_n + h v_n); constraints at t1.
-      state.u = un + h * vn + 0.5 * h * h * an;
-      system.apply_constraints(state, t1);
-      info = StepInfo{};
+      ok = integrator.advance(saved, h, state, info, reason);
       info.step = step + 1;
-      info.time = t1;
-      info.increment = h;
-      ok = try_newton(system, state, newton, assemble, info, reason);
       if (ok) break;
       if (++cutbacks > settings.max_cutbacks) break;
       h *= 0.5;
@@ -392,9 +414,9 @@ bool run_dynamic(SolidSystem& system, SolidState& state, const DynamicSettings& 
       if (failure) *failure = {saved.time + h, reason};
       return false;
     }
-    work += 0.5 * (forces.external + fext_n).dot(state.u - saved.u);
-    fint_n = forces.internal;
-    fext_n = forces.external;
+    const AssembledForces& forces = integrator.forces();
+    work += 0.5 * (forces.external + integrator.start_external()).dot(state.u - saved.u);
+    integrator.accept();
     ++step;
     info.cutbacks = cutbacks;
     info.converged = true;

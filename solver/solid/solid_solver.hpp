@@ -91,6 +91,40 @@ bool run_static(SolidSystem& system, SolidState& state, const StaticSettings& se
                 const NewtonSettings& newton, const StepCallback& on_step,
                 ConvergenceFailure* failure);
 
+/// One implicit dynamic step at a time (Newmark or generalised-alpha, settings.scheme and
+/// its parameters; settings.dt, end_time and max_cutbacks are not used): the building block
+/// of run_dynamic and of the FSI coupling, whose subiterations advance the same start state
+/// with different loads (e.g. SolidModel::nodal_force_field) before one is accepted.
+class DynamicIntegrator {
+ public:
+  DynamicIntegrator(SolidSystem& system, const DynamicSettings& settings,
+                    const NewtonSettings& newton);
+  /// Sets state.a to the equilibrium acceleration at state.time (M a0 = f_ext - f_int on
+  /// the free dofs; constrained dofs keep theirs) and takes the forces there as those of
+  /// the start of the first step. Returns them.
+  const AssembledForces& start(SolidState& state);
+  /// One step of size h from `from` (the state last started or accepted; not changed)
+  /// into `to`, with the loads the model holds now. False, with `reason`, when Newton
+  /// fails (non-convergence or a non-physical state); `to` is then unusable.
+  bool advance(const SolidState& from, double h, SolidState& to, StepInfo& info,
+               std::string& reason);
+  /// The forces of the last advance become those of the next step's start (call once the
+  /// step is final).
+  void accept();
+  /// Forces of the last assembly (after a successful advance: at its end state).
+  const AssembledForces& forces() const { return forces_; }
+  /// External forces of the current step's start.
+  const Eigen::VectorXd& start_external() const { return fext_n_; }
+
+ private:
+  SolidSystem& system_;
+  NewtonSettings newton_;
+  double am_ = 0, af_ = 0, beta_ = 0.25, gamma_ = 0.5;
+  Eigen::VectorXd fint_n_, fext_n_;
+  AssembledForces forces_;
+  bool started_ = false;
+};
+
 /// Implicit dynamics from state.time to settings.end_time. The initial
 /// acceleration is computed from equilibrium (M a0 = f_ext - f_int).
 bool run_dynamic(SolidSystem& system, SolidState& state, const DynamicSettings& settings,

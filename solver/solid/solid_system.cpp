@@ -7,6 +7,9 @@
 #include <cmath>
 #include <cstdlib>
 
+#include <fmt/format.h>
+
+#include "common/core/error.hpp"
 #include "common/core/log.hpp"
 #include "solver/solid/non_physical_state.hpp"
 
@@ -343,6 +346,14 @@ void SolidSystem::assemble(const SolidState& state, double t, bool with_tangent,
   for (const auto& nf : model_.nodal_forces) {
     const double amp = nf.amplitude(t);
     for (auto n : nf.nodes) out.external.segment<3>(3 * n) += amp * nf.force;
+  }
+  if (model_.nodal_force_field.size() != 0) {
+    if (model_.nodal_force_field.size() != ndof) {
+      throw Error(fmt::format("the solid's nodal force field has {} values for {} dofs",
+                              model_.nodal_force_field.size(), ndof),
+                  {}, "give 3 forces per node (node-major), or none");
+    }
+    out.external += model_.nodal_force_field;
   }
   add_face_loads(state, t, with_tangent, stiffness_scale, out.external);
   out.internal_scale = std::sqrt(scale2);

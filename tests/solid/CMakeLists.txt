@@ -1,4 +1,5 @@
-add_executable(test_solid_unit test_materials.cpp test_element.cpp test_solid_case.cpp)
+add_executable(test_solid_unit test_materials.cpp test_element.cpp test_solid_case.cpp
+                               test_dynamic_integrator.cpp)
 valvesim_target_defaults(test_solid_unit)
 target_link_libraries(test_solid_unit PRIVATE valvesim_solid valvesim_solid_case valvesim_config valvesim_io GTest::gtest_main)
 target_compile_definitions(test_solid_unit PRIVATE VALVESIM_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
