@@ -10,3 +10,10 @@ target_link_libraries(valvesim_fsi_accel PUBLIC valvesim_core Eigen3::Eigen)
 add_library(valvesim_fsi_interface interface.cpp)
 valvesim_target_defaults(valvesim_fsi_interface)
 target_link_libraries(valvesim_fsi_interface PUBLIC valvesim_mesh valvesim_core Eigen3::Eigen)
+
+# The coupled time step (coupled_solver.hpp): the only library that links both the fluid
+# (with its immersed boundaries) and the solid.
+add_library(valvesim_fsi coupled_solver.cpp)
+valvesim_target_defaults(valvesim_fsi)
+target_link_libraries(valvesim_fsi PUBLIC valvesim_fsi_accel valvesim_fsi_interface valvesim_ib
+                      valvesim_fluid valvesim_solid)

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <map>
 
 #include "common/core/error.hpp"
@@ -97,6 +98,15 @@ Interface Interface::boundary_faces(const mesh::VolumeMesh& mesh,
   for (std::size_t k = 0; k < out.weights_.size(); ++k)
     out.reference_.col(static_cast<Eigen::Index>(k)) =
         mesh.points.col(out.weights_[k].front().node);
+  return out;
+}
+
+std::vector<std::int32_t> Interface::nodes() const {
+  std::vector<std::int32_t> out;
+  for (const auto& ws : weights_)
+    for (const Weight& w : ws) out.push_back(w.node);
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
 }
 

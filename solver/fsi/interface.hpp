@@ -47,8 +47,10 @@ class Interface {
   InterfaceKind kind() const { return kind_; }
   std::size_t num_vertices() const { return weights_.size(); }
   std::size_t num_triangles() const { return triangles_.size(); }
-  /// Solid nodes (and dofs: 3 per node) the interface reads and loads.
+  /// Nodes of the solid mesh (the nodal vectors' length is 3 per node).
   int num_solid_nodes() const { return num_nodes_; }
+  /// The solid nodes the surface is made of (sorted): the interface nodes.
+  std::vector<std::int32_t> nodes() const;
 
   /// The surface at nodal displacements `u` (3 per solid node, node-major; empty: the
   /// reference configuration).

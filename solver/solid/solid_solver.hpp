@@ -115,6 +115,9 @@ class DynamicIntegrator {
   const AssembledForces& forces() const { return forces_; }
   /// External forces of the current step's start.
   const Eigen::VectorXd& start_external() const { return fext_n_; }
+  /// The Newmark parameters in use (generalised-alpha: derived from rho_inf).
+  double beta() const { return beta_; }
+  double gamma() const { return gamma_; }
 
  private:
   SolidSystem& system_;

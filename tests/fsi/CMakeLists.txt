@@ -4,3 +4,10 @@ add_executable(test_fsi accelerator_test.cpp interface_test.cpp)
 valvesim_target_defaults(test_fsi)
 target_link_libraries(test_fsi PRIVATE valvesim_fsi_accel valvesim_fsi_interface GTest::gtest_main)
 gtest_discover_tests(test_fsi TEST_PREFIX "fsi." PROPERTIES LABELS unit)
+
+# The coupled step on a case with a known end state (label verification: ~1 min).
+add_executable(test_fsi_coupled coupled_test.cpp)
+valvesim_target_defaults(test_fsi_coupled)
+target_link_libraries(test_fsi_coupled PRIVATE valvesim_fsi valvesim_mesh GTest::gtest_main)
+gtest_discover_tests(test_fsi_coupled TEST_PREFIX "fsi." PROPERTIES LABELS verification
+                     DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,236 @@
+// The strongly coupled partitioned step (see coupled_solver.hpp).
+#include "solver/fsi/coupled_solver.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "common/core/error.hpp"
+#include "common/core/log.hpp"
+#include "solver/ib/traction.hpp"
+
+namespace valvesim::fsi {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+CoupledSolver::CoupledSolver(fluid::FluidSolver& fluid, ib::ImmersedBoundary& bodies,
+                             std::size_t body, SolidPart solid, Interface interface,
+                             CouplingSettings settings)
+    : fluid_(fluid),
+      bodies_(bodies),
+      body_(body),
+      solid_(solid),
+      interface_(std::move(interface)),
+      settings_(std::move(settings)),
+      accelerator_(settings_.accelerator, static_cast<Eigen::Index>(3 * interface_.nodes().size())),
+      root_(fluid.rank() == 0) {
+  if (body_ >= bodies_.bodies().size()) {
+    throw Error(fmt::format("fsi::CoupledSolver: body {} of {}", body_, bodies_.bodies().size()),
+                {}, "give the index of the flexible body in the ImmersedBoundary");
+  }
+  const auto& surface = bodies_.bodies()[body_].surface;
+  if (surface.num_points() != interface_.num_vertices() ||
+      surface.num_triangles() != interface_.num_triangles()) {
+    throw Error(
+        fmt::format("fsi::CoupledSolver: body '{}' has {} vertices and {} triangles, "
+                    "the interface {} and {}",
+                    bodies_.bodies()[body_].name, surface.num_points(), surface.num_triangles(),
+                    interface_.num_vertices(), interface_.num_triangles()),
+        {}, "build the body's surface from the interface (Interface::surface())");
+  }
+  if (!solid_.model || !solid_.system || !solid_.integrator || !solid_.state) {
+    throw Error("fsi::CoupledSolver: the solid part is incomplete", {},
+                "set model, system, integrator and state");
+  }
+  if (solid_.model->num_dofs() != 3 * interface_.num_solid_nodes()) {
+    throw Error(fmt::format("fsi::CoupledSolver: the solid has {} dofs, the interface was "
+                            "built on a mesh of {} nodes",
+                            solid_.model->num_dofs(), interface_.num_solid_nodes()),
+                {}, "build the interface on the solid model's mesh");
+  }
+  if (!(settings_.max_subiterations > 0)) {
+    throw Error(fmt::format("fsi coupling: max_subiterations = {}", settings_.max_subiterations),
+                {}, "give at least 1");
+  }
+  if (!(settings_.tolerance > 0) || !(settings_.absolute_tolerance >= 0)) {
+    throw Error(fmt::format("fsi coupling: tolerance {} / absolute_tolerance {}",
+                            settings_.tolerance, settings_.absolute_tolerance),
+                {}, "give a positive relative tolerance and a non-negative absolute one");
+  }
+  d_ = gather(solid_.state->u);
+  v_ = gather(solid_.state->v);
+  a_ = gather(solid_.state->a);
+  broadcast(d_);
+  broadcast(v_);
+  broadcast(a_);
+}
+
+Eigen::VectorXd CoupledSolver::gather(const Eigen::VectorXd& full) const {
+  const auto nodes = interface_.nodes();
+  Eigen::VectorXd out(static_cast<Eigen::Index>(3 * nodes.size()));
+  for (std::size_t k = 0; k < nodes.size(); ++k)
+    out.segment<3>(static_cast<Eigen::Index>(3 * k)) = full.segment<3>(3 * nodes[k]);
+  return out;
+}
+
+Eigen::VectorXd CoupledSolver::scatter(const Eigen::VectorXd& d) const {
+  const auto nodes = interface_.nodes();
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(3 * interface_.num_solid_nodes());
+  for (std::size_t k = 0; k < nodes.size(); ++k)
+    out.segment<3>(3 * nodes[k]) = d.segment<3>(static_cast<Eigen::Index>(3 * k));
+  return out;
+}
+
+void CoupledSolver::broadcast(Eigen::VectorXd& v) const {
+  fluid_.broadcast_from_root(v.data(), static_cast<int>(v.size()));
+}
+
+void CoupledSolver::place_body(const Eigen::VectorXd& trial, double dt) {
+  const double beta = solid_.integrator->beta(), gamma = solid_.integrator->gamma();
+  const Eigen::VectorXd acc = (trial - d_ - dt * v_) / (beta * dt * dt) - (0.5 / beta - 1) * a_;
+  const Eigen::VectorXd vel = v_ + dt * ((1 - gamma) * a_ + gamma * acc);
+  const mesh::SurfaceMesh surface = interface_.surface(scatter(trial));
+  bodies_.move_body(body_, surface.points, interface_.vertex_values(scatter(vel)));
+  bodies_.set_acceleration(body_, interface_.vertex_values(scatter(acc)));
+}
+
+CouplingStepStats CoupledSolver::step(double dt) {
+  if (!(dt > 0)) {
+    throw Error(fmt::format("fsi coupling: time step {}", dt), {}, "give a positive time step");
+  }
+  CouplingStepStats stats;
+  stats.dt = dt;
+  const fluid::FluidSolver::State fluid_start = fluid_.state();
+  const solid::SolidState solid_start = *solid_.state;
+  solid::SolidState trial_state;
+  accelerator_.begin_step();
+  Eigen::VectorXd trial = d_ + dt * v_ + 0.5 * dt * dt * a_;  // predictor
+  broadcast(trial);
+  const auto layout = fluid_.layout();
+  const std::size_t ntri = interface_.num_triangles();
+  const int n = static_cast<int>(trial.size());
+  for (int k = 0; k < settings_.max_subiterations; ++k) {
+    // Fluid on the trial interface, from the start of the step.
+    auto t0 = std::chrono::steady_clock::now();
+    if (k > 0) fluid_.restore(fluid_start);
+    place_body(trial, dt);
+    fluid_.set_immersed(bodies_.constraints());
+    stats.seconds_geometry += seconds_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    fluid_.step(dt);
+    // Tractions on the body, summed over the ranks (each evaluates its own triangles).
+    const auto fields = fluid_.local_fields();
+    ib::FlowView view;
+    view.axes = &fluid_.model().axes;
+    view.layout = &layout;
+    view.constraints = &fluid_.immersed();
+    view.values = &fields.values;
+    view.viscosity = fluid_.model().viscosity;
+    view.density = fluid_.model().density;
+    if (const auto& f = fluid_.model().body_force) {
+      const double time = fluid_.time();
+      view.body_force = [&f, time](const Eigen::Vector3d& x) { return f(x, time); };
+    }
+    const ib::SurfaceTractions tr = ib::compute_tractions(
+        view, bodies_.bodies()[body_], bodies_.half_thickness(body_), settings_.traction);
+    std::vector<double> packed(8 * ntri);  // 2 x (3 traction + 1 valid) per triangle
+    for (std::size_t t = 0; t < ntri; ++t)
+      for (int s = 0; s < 2; ++s) {
+        for (int c = 0; c < 3; ++c)
+          packed[8 * t + 4 * s + c] = tr.traction[s](c, static_cast<Eigen::Index>(t));
+        packed[8 * t + 4 * s + 3] = tr.valid[s][t];
+      }
+    fluid_.sum_over_ranks(packed.data(), static_cast<int>(packed.size()));
+    std::vector<Eigen::Matrix3Xd> traction(2, Eigen::Matrix3Xd(3, static_cast<Eigen::Index>(ntri)));
+    std::vector<std::vector<char>> valid(2, std::vector<char>(ntri, 0));
+    for (std::size_t t = 0; t < ntri; ++t)
+      for (int s = 0; s < 2; ++s) {
+        for (int c = 0; c < 3; ++c)
+          traction[s](c, static_cast<Eigen::Index>(t)) = packed[8 * t + 4 * s + c];
+        valid[s][t] = packed[8 * t + 4 * s + 3] > 0.5 ? 1 : 0;
+      }
+    const mesh::SurfaceMesh surface = bodies_.bodies()[body_].surface;
+    stats.force = interface_.total_force(surface, traction, valid);
+    stats.seconds_fluid += seconds_since(t0);
+
+    // Solid on rank 0; its output, the convergence decision and the next proposal are
+    // broadcast: [converged, failed, residual ratio, omega, next trial].
+    t0 = std::chrono::steady_clock::now();
+    Eigen::VectorXd message = Eigen::VectorXd::Zero(4 + n);
+    message[3] = std::numeric_limits<double>::quiet_NaN();
+    std::string reason;
+    if (root_) {
+      solid_.model->nodal_force_field = interface_.nodal_forces(surface, traction, valid);
+      solid::StepInfo info;
+      if (!solid_.integrator->advance(solid_start, dt, trial_state, info, reason)) {
+        message[1] = 1;
+      } else {
+        stats.solid_iterations = info.iterations;
+        const Eigen::VectorXd x = gather(trial_state.u);
+        const double residual = (x - trial).norm();
+        const double scale = x.norm();
+        const double rms = residual / std::sqrt(static_cast<double>(n));
+        message[2] = scale > 0 ? residual / scale : std::numeric_limits<double>::infinity();
+        const bool converged =
+            residual <= settings_.tolerance * scale || rms <= settings_.absolute_tolerance;
+        message[0] = converged ? 1 : 0;
+        if (!converged && k + 1 < settings_.max_subiterations) {
+          message.segment(4, n) = accelerator_.next(trial, x);
+          message[3] = accelerator_.last().omega;
+        }
+      }
+    }
+    broadcast(message);
+    stats.seconds_solid += seconds_since(t0);
+    stats.subiterations = k + 1;
+    if (message[1] != 0) {
+      throw Error(fmt::format("the solid step from t = {:.6g} s failed in coupling subiteration "
+                              "{}{}",
+                              solid_start.time, k + 1, root_ ? ": " + reason : ""),
+                  {}, "reduce the time step or check the solid's material and constraints");
+    }
+    stats.residuals.push_back(message[2]);
+    if (message[0] != 0) {
+      stats.converged = true;
+      break;
+    }
+    if (k + 1 == settings_.max_subiterations) break;
+    stats.omegas.push_back(message[3]);
+    trial = message.segment(4, n);
+  }
+  if (!stats.converged) {
+    const std::string what =
+        fmt::format("the coupling did not converge in {} subiterations at t = {:.6g} s",
+                    settings_.max_subiterations, fluid_.time());
+    if (settings_.error_on_max_subiterations) {
+      throw Error(what, {},
+                  "raise max_subiterations, loosen the tolerance, reduce the time step or use "
+                  "another accelerator (iqn-ils)");
+    }
+    if (root_) log::warn("{}; accepting the last subiteration", what);
+  }
+  // Accept the last subiteration: the solid's step (rank 0), broadcast kinematics.
+  Eigen::VectorXd kin(3 * trial.size());
+  if (root_) {
+    solid_.integrator->accept();
+    *solid_.state = trial_state;
+    kin << gather(trial_state.u), gather(trial_state.v), gather(trial_state.a);
+  }
+  broadcast(kin);
+  d_ = kin.segment(0, n);
+  v_ = kin.segment(n, n);
+  a_ = kin.segment(2 * n, n);
+  accelerator_.end_step();
+  stats.time = fluid_.time();
+  return stats;
+}
+
+}  // namespace valvesim::fsi
