@@ -22,15 +22,18 @@
 // (the velocity gradient is then zero: no shear); before leaving the quadratic, it is tried
 // once more on a 1.5 times larger ball (a surface along a grid plane may see only two layers
 // of points, which do not determine the quadratic terms across it). A side whose pressure fit
-// finds no point is not evaluated (valid = 0). The larger ball may reach beyond the rank's
-// 3 ghost layers; the fit then uses the points the rank has.
+// finds no point is not evaluated (valid = 0). Each side is evaluated by the rank that owns
+// the cell holding its x_s, and the fit points are kept within the layout's ghost width (in
+// indices) of that cell, which covers the first ball: every rank fits exactly what the
+// serial run fits (the larger ball is cut there, on every rank alike). The two sides of a
+// thin body may thus be evaluated by different ranks.
 //
 // Fluid points of a side: state kFluid, inside the domain (no mirrored wall ghosts),
 // (x - x_s).n_s > -tol (tol = h / 2; kThin: min(h / 2, half_thickness), so that the other
 // face of a plate, 2 half_thickness away, is never reached) and, for the pressure, cells that
 // the Poisson problem reaches through at least one fluid interior face (isolated cells keep an
 // arbitrary pressure). Triangles whose centroid lies outside the domain (also along periodic
-// axes: their images inside are other triangles) belong to no rank.
+// axes: their images inside are other triangles) are not evaluated.
 //
 // control_volume_force: the momentum balance over the box of cells, on the staggered grid.
 // Each box face is split into the faces of its cells; a cell face normal to d is the point of
@@ -49,6 +52,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <utility>
 
@@ -155,12 +159,15 @@ bool coupled_cell(const FlowView& flow, const GridIndex& i) {
 /// The fluid points of set c near x_s on the side n_s points to.
 std::vector<Sample> gather(const FlowView& flow, const SetGeometry& g, int c,
                            const Eigen::Vector3d& xs, const Eigen::Vector3d& ns, double h,
-                           double radius, double tol) {
+                           double radius, double tol, const GridIndex& cell, int reach) {
   std::array<int, 3> lo{}, hi{};
   for (int d = 0; d < 3; ++d) {
     const auto& x = g.coord[d];
     lo[d] = static_cast<int>(std::lower_bound(x.begin(), x.end(), xs[d] - radius) - x.begin());
     hi[d] = static_cast<int>(std::upper_bound(x.begin(), x.end(), xs[d] + radius) - x.begin());
+    // Within `reach` indices of the cell holding xs: what the evaluating rank reads.
+    lo[d] = std::max(lo[d], cell[d] - reach - g.first[d]);
+    hi[d] = std::min(hi[d], cell[d] + reach + 1 - g.first[d]);
   }
   std::vector<Sample> out;
   const auto& values = (*flow.values)[c];
@@ -317,6 +324,15 @@ SurfaceTractions compute_tractions(const FlowView& flow, const Body& body, doubl
   }
   out.owned.assign(nt, 0);
   const double mu = flow.viscosity;
+  // Index reach of the fit points around the evaluating cell: the layout's ghost width, so
+  // every rank fits what the serial run fits.
+  int reach = std::numeric_limits<int>::max();
+  {
+    const IndexBox& own = flow.layout->owned[3];
+    const IndexBox& r = flow.layout->readable[3];
+    for (int d = 0; d < 3; ++d) reach = std::min({reach, own.lo[d] - r.lo[d], r.hi[d] - own.hi[d]});
+    reach = std::max(reach, 1);
+  }
 
   for (std::size_t t = 0; t < nt; ++t) {
     const auto& tri = body.surface.triangles[t];
@@ -328,15 +344,12 @@ SurfaceTractions compute_tractions(const FlowView& flow, const Body& body, doubl
     const double area = 0.5 * cross.norm();
     if (!(area > 0)) continue;
     const Eigen::Vector3d normal = cross.normalized();
-    GridIndex cell{};
     bool inside = true;
     for (int d = 0; d < 3; ++d) {
       const grid::Axis& ax = axes[d];
       if (!(centroid[d] >= ax.lo() && centroid[d] < ax.hi())) inside = false;
-      cell[d] = cell_of(ax, centroid[d]);
     }
-    if (!inside || !flow.layout->owned[3].contains(cell)) continue;
-    out.owned[t] = 1;
+    if (!inside) continue;
 
     for (int side = 0; side < 2; ++side) {
       if (body.kind == SurfaceKind::kSolid && side == 1) continue;
@@ -345,6 +358,11 @@ SurfaceTractions compute_tractions(const FlowView& flow, const Body& body, doubl
       const Eigen::Vector3d xs = body.kind == SurfaceKind::kThin
                                      ? Eigen::Vector3d(centroid + half_thickness * ns)
                                      : centroid;
+      // The rank that owns the cell holding xs evaluates this side.
+      GridIndex cell{};
+      for (int d = 0; d < 3; ++d) cell[d] = cell_of(axes[d], xs[d]);
+      if (!flow.layout->owned[3].contains(cell)) continue;
+      out.owned[t] = 1;
       double h = 0;
       for (int d = 0; d < 3; ++d) h = std::max(h, axes[d].width(cell_of(axes[d], xs[d])));
       const double radius = options.fit_radius_cells * h;
@@ -356,10 +374,12 @@ SurfaceTractions compute_tractions(const FlowView& flow, const Body& body, doubl
       // larger ball; else the lower orders on the first points.
       auto fit_set = [&](int set, std::optional<double> fixed,
                          std::optional<SlopeCondition> slope) {
-        const std::vector<Sample> near = gather(flow, geometry[set], set, xs, ns, h, radius, tol);
+        const std::vector<Sample> near =
+            gather(flow, geometry[set], set, xs, ns, h, radius, tol, cell, reach);
         LocalFit f = fit(near, h, fixed, 2, slope);
         if (f.order == 2) return f;
-        f = fit(gather(flow, geometry[set], set, xs, ns, h, 1.5 * radius, tol), h, fixed, 2, slope);
+        f = fit(gather(flow, geometry[set], set, xs, ns, h, 1.5 * radius, tol, cell, reach), h,
+                fixed, 2, slope);
         if (f.order == 2) return f;
         return fit(near, h, fixed, 0, slope);
       };

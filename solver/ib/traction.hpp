@@ -6,9 +6,10 @@
 // and ParaView, and the integrated force and moment. Also the force on the bodies inside a
 // box from a control-volume momentum balance, the independent check of the tractions.
 //
-// Physics only (no MPI, no I/O): each rank evaluates the triangles whose centroid lies in its
-// owned cells and returns its part; the caller sums force/moment over the ranks and merges
-// the per-triangle fields (exactly one rank owns each triangle).
+// Physics only (no MPI, no I/O): each rank evaluates the triangle sides whose evaluation
+// point lies in its owned cells, with the fit points the serial run uses, and returns its
+// part; the caller sums force/moment over the ranks and merges the per-side fields by their
+// valid flags (exactly one rank evaluates each side).
 #include <Eigen/Core>
 #include <array>
 #include <functional>
@@ -47,7 +48,7 @@ struct SurfaceTractions {
   std::array<Eigen::Matrix3Xd, 2> traction;  ///< per triangle [Pa], force per area on the body
   std::array<Eigen::VectorXd, 2> pressure;   ///< per triangle, fitted p at the surface [Pa]
   std::array<std::vector<char>, 2> valid;    ///< 1 where the side was evaluated
-  std::vector<char> owned;                   ///< triangles evaluated by this rank
+  std::vector<char> owned;                   ///< triangles with a side evaluated here
   Eigen::Vector3d force = Eigen::Vector3d::Zero();  ///< this rank's part [N]
   Eigen::Vector3d moment =
       Eigen::Vector3d::Zero();  ///< this rank's part, about moment_center [N m]

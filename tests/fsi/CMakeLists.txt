@@ -11,3 +11,12 @@ valvesim_target_defaults(test_fsi_coupled)
 target_link_libraries(test_fsi_coupled PRIVATE valvesim_fsi valvesim_mesh GTest::gtest_main)
 gtest_discover_tests(test_fsi_coupled TEST_PREFIX "fsi." PROPERTIES LABELS verification
                      DISCOVERY_TIMEOUT 60)
+
+# The coupled step on 2 ranks against 1 (label mpi): its own main (MPI and PETSc set up once).
+add_executable(test_fsi_mpi coupled_mpi_test.cpp)
+valvesim_target_defaults(test_fsi_mpi)
+target_link_libraries(test_fsi_mpi PRIVATE valvesim_fsi valvesim_mesh GTest::gtest MPI::MPI_CXX)
+add_test(NAME fsi.mpi-ranks
+         COMMAND ${VALVESIM_MPIEXEC} --oversubscribe -np 2 $<TARGET_FILE:test_fsi_mpi>)
+set_tests_properties(fsi.mpi-ranks PROPERTIES LABELS mpi TIMEOUT 600
+  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")

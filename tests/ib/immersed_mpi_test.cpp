@@ -29,6 +29,7 @@
 #include "common/mesh/surface_mesh.hpp"
 #include "solver/fluid/fluid_solver.hpp"
 #include "solver/ib/immersed_boundary.hpp"
+#include "solver/ib/traction.hpp"
 
 using namespace valvesim;
 
@@ -146,6 +147,56 @@ ImmersedCase lid_driven_sphere(int n, int steps) {
   return c;
 }
 
+// A thin curved plate (a leaflet, kThin) across a square duct between pressures 1 Pa and 0
+// (2n x n x n cells), its mid-surface x = x_p(t) + b (1 - (y^2 + z^2) / 0.98) over
+// [-0.7, 0.7]^2 (reaching beyond the walls), moving along x with x_p(t) = 1 + 0.3 h +
+// A sin(w t) near the middle of the duct, where the 2-rank partition splits it: the two
+// faces of the numerical thickness lie on different ranks.
+ImmersedCase thin_plate_in_duct(int n, int steps) {
+  const double h = 1.0 / n, amplitude = 0.02, w = 6.0, bulge = 0.01;
+  ImmersedCase c;
+  c.name = "thin plate moving across a duct";
+  fluid::FluidModel& m = c.model;
+  m.axes = {uniform(0, 2, 2 * n, false), uniform(-0.5, 0.5, n, false),
+            uniform(-0.5, 0.5, n, false)};
+  m.density = 1;
+  m.viscosity = 0.05;
+  m.boundaries[0].kind = m.boundaries[1].kind = fluid::BoundaryKind::kPressure;
+  m.boundaries[0].pressure = 1.0;
+  m.settings.ghost_width = 3;
+  m.settings.poisson_pc = fluid::PoissonPreconditioner::kBoomerAmg;
+  ib::Body plate;
+  plate.name = "plate";
+  plate.kind = ib::SurfaceKind::kThin;
+  const int k = 20;
+  plate.surface.points.resize(3, (k + 1) * (k + 1));
+  for (int j = 0; j <= k; ++j)
+    for (int i = 0; i <= k; ++i) {
+      const double y = -0.7 + 1.4 * i / k, z = -0.7 + 1.4 * j / k;
+      plate.surface.points.col(j * (k + 1) + i) =
+          Eigen::Vector3d(1.0 + 0.3 * h + bulge * (1 - (y * y + z * z) / 0.98), y, z);
+    }
+  for (int j = 0; j < k; ++j)
+    for (int i = 0; i < k; ++i) {
+      const int a = j * (k + 1) + i, b = a + 1, cc = a + k + 2, d = a + k + 1;
+      plate.surface.triangles.push_back({a, b, cc});
+      plate.surface.triangles.push_back({a, cc, d});
+    }
+  const Eigen::Matrix3Xd rest = plate.surface.points;
+  c.bodies = {plate};
+  c.dt = 0.02;
+  c.steps = steps;
+  c.velocity_scale = 0.5;
+  c.move = [rest, amplitude, w](ib::ImmersedBoundary& bodies, double t) {
+    Eigen::Matrix3Xd points = rest;
+    points.row(0).array() += amplitude * std::sin(w * t);
+    Eigen::Matrix3Xd velocity = Eigen::Matrix3Xd::Zero(3, rest.cols());
+    velocity.row(0).setConstant(amplitude * w * std::cos(w * t));
+    bodies.move_body(0, points, velocity);
+  };
+  return c;
+}
+
 std::vector<Eigen::Vector3d> cell_centres(const std::array<grid::Axis, 3>& axes) {
   std::vector<Eigen::Vector3d> pts;
   for (int k = 0; k < axes[2].cells(); ++k)
@@ -158,6 +209,9 @@ std::vector<Eigen::Vector3d> cell_centres(const std::array<grid::Axis, 3>& axes)
 struct FlowResult {
   std::vector<Eigen::Vector4d> samples;  // u, v, w, p at the cell centres
   int ranks = 0;
+  // Surface tractions of every body, per triangle and side (3 components and the valid
+  // flag), merged over the ranks: each side is evaluated by one rank.
+  std::vector<std::vector<double>> tractions;
 };
 
 FlowResult run_flow(const ImmersedCase& c, fluid::Communicator comm) {
@@ -173,7 +227,32 @@ FlowResult run_flow(const ImmersedCase& c, fluid::Communicator comm) {
     }
     solver.step(c.dt);
   }
-  return {solver.sample(cell_centres(c.model.axes)), solver.ranks()};
+  FlowResult out{solver.sample(cell_centres(c.model.axes)), solver.ranks(), {}};
+  const auto fields = solver.local_fields();
+  const auto layout = solver.layout();
+  ib::FlowView view;
+  view.axes = &c.model.axes;
+  view.layout = &layout;
+  view.constraints = &solver.immersed();
+  view.values = &fields.values;
+  view.viscosity = c.model.viscosity;
+  view.density = c.model.density;
+  for (std::size_t b = 0; b < bodies.bodies().size(); ++b) {
+    const ib::SurfaceTractions tr =
+        ib::compute_tractions(view, bodies.bodies()[b], bodies.half_thickness(b));
+    const std::size_t nt = bodies.bodies()[b].surface.num_triangles();
+    std::vector<double> merged(8 * nt, 0.0);
+    for (std::size_t t = 0; t < nt; ++t)
+      for (int side = 0; side < 2; ++side) {
+        if (!tr.valid[side][t]) continue;
+        for (int d = 0; d < 3; ++d)
+          merged[8 * t + 4 * side + d] = tr.traction[side](d, static_cast<Eigen::Index>(t));
+        merged[8 * t + 4 * side + 3] = 1;
+      }
+    solver.sum_over_ranks(merged.data(), static_cast<int>(merged.size()));
+    out.tractions.push_back(std::move(merged));
+  }
+  return out;
 }
 
 struct Agreement {
@@ -220,6 +299,29 @@ void expect_same_flow(const ImmersedCase& c) {
   EXPECT_GT(a.velocity_range, 0.05) << "the flow should not be at rest";
   EXPECT_LE(a.velocity, kFlowTolerance);
   EXPECT_LE(a.pressure, kFlowTolerance);
+  // Tractions: every side evaluated exactly once over the ranks, where the serial run
+  // evaluates it, with the same value (scale rho U^2, as the pressure). (The Couette slab's
+  // triangles have their centroids outside the slab: none is evaluated there.)
+  ASSERT_EQ(world.tractions.size(), self.tractions.size());
+  double traction = 0;
+  long sides = 0, mismatched = 0;
+  for (std::size_t b = 0; b < world.tractions.size(); ++b)
+    for (std::size_t k = 0; k < world.tractions[b].size(); k += 4) {
+      const double vw = world.tractions[b][k + 3], vs = self.tractions[b][k + 3];
+      if (vs != 0) ++sides;
+      if (vw != vs) ++mismatched;
+      for (int d = 0; d < 3; ++d)
+        traction =
+            std::max(traction, std::abs(world.tractions[b][k + d] - self.tractions[b][k + d]));
+    }
+  traction /= c.model.density * c.velocity_scale * c.velocity_scale;
+  if (world_rank() == 0)
+    std::printf(
+        "  tractions: %ld sides evaluated, %ld evaluated on another count of ranks, "
+        "max |t(2 ranks) - t(1 rank)| / (rho U^2) = %.3e\n",
+        sides, mismatched, traction);
+  EXPECT_EQ(mismatched, 0);
+  EXPECT_LE(traction, kFlowTolerance);
 }
 
 // --- the constraints of each rank's part of the grid against the serial ones ---------------
@@ -379,6 +481,15 @@ TEST(ImmersedMpi, CouetteConstraintsOfEachRankMatchTheSerialOnes) {
 TEST(ImmersedMpi, MovingSphereConstraintsOfEachRankMatchTheSerialOnes) {
   const ImmersedCase c = lid_driven_sphere(24, 0);
   for (double t : {0.0, 0.1, 0.25, 0.4}) expect_same_constraints(c, t);
+}
+
+TEST(ImmersedMpi, MovingThinPlateConstraintsOfEachRankMatchTheSerialOnes) {
+  const ImmersedCase c = thin_plate_in_duct(16, 0);
+  for (double t : {0.0, 0.1, 0.25, 0.4}) expect_same_constraints(c, t);
+}
+
+TEST(ImmersedMpi, ThinPlateMovingAcrossADuctIsTheSameOnTwoRanksAndOne) {
+  expect_same_flow(thin_plate_in_duct(16, 20));
 }
 
 TEST(ImmersedMpi, CouetteFlowIsTheSameOnTwoRanksAndOne) { expect_same_flow(couette(24, 40)); }

@@ -1,0 +1,78 @@
+// The coupled step on 2 MPI ranks against 1 (STYLE.md 8): the plate-across-a-duct case of
+// coupled_test.cpp, run once on both ranks (the fluid partitioned, the solid and the
+// accelerator on rank 0) and once on each rank alone, for the first 12 steps of its
+// transient (the plate moves 0.6 of a cell). The interface displacements must agree.
+// Both runs take six subiterations per step (no convergence test: a converged test would
+// stop the two at different subiterations, within the coupling tolerance of each other) with
+// the Irons-Tuck accelerator (no discrete decisions such as IQN-ILS's column filter).
+// Tolerance: 1e-5 of the displacement, ten times below the coupling tolerance of the
+// serial test (1e-4). Measured: the first subiteration agrees to 1.4e-10; from the second
+// (the fluid restored to the start of the step, the body moved) the force on the plate
+// differs by 1.6e-8 (not the Poisson tolerance: the same at rtol 1e-12; not the tractions
+// or the constraints: ib.mpi-ranks compares them for a thin plate moving across the
+// partition, 3.7e-11), which the added-mass iteration amplifies to 2.5e-6 after 12 steps.
+// A partition error (a lost traction, a rank that moves another surface) changes the
+// displacement by O(1) of the step's motion. Run under `mpiexec -np 2` (CTest test
+// fsi.mpi-ranks).
+#include <gtest/gtest.h>
+#include <mpi.h>
+
+#include <cstdio>
+
+#include "tests/fsi/plate_case.hpp"
+
+using namespace valvesim;
+
+namespace {
+
+int world_rank() {
+  int r = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r;
+}
+
+Eigen::VectorXd run(fluid::Communicator comm, int steps, int* subiterations) {
+  fsi::CouplingSettings cs;
+  cs.accelerator.kind = fsi::AcceleratorSettings::Kind::kIronsTuck;
+  // The same number of subiterations in both runs (six, no convergence test): the runs
+  // then differ in the partition's floating-point effects alone.
+  cs.tolerance = 1e-300;
+  cs.absolute_tolerance = 0;
+  cs.max_subiterations = 6;
+  cs.error_on_max_subiterations = false;
+  test::PlateCase pc(16, comm, cs);
+  *subiterations = 0;
+  for (int k = 0; k < steps; ++k) *subiterations += pc.coupled->step(0.05).subiterations;
+  return pc.coupled->interface_displacement();
+}
+
+}  // namespace
+
+TEST(CoupledMpi, PlateAcrossADuctIsTheSameOnTwoRanksAndOne) {
+  int size = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  ASSERT_EQ(size, 2) << "run under mpiexec -np 2";
+  int sub_world = 0, sub_self = 0;
+  const Eigen::VectorXd world = run(fluid::Communicator::kWorld, 12, &sub_world);
+  const Eigen::VectorXd self = run(fluid::Communicator::kSelf, 12, &sub_self);
+  const double difference = (world - self).cwiseAbs().maxCoeff() / self.cwiseAbs().maxCoeff();
+  if (world_rank() == 0)
+    std::printf(
+        "max |d(2 ranks) - d(1 rank)| / max |d| = %.3e (max |d| %.6e m); subiterations "
+        "%d and %d\n",
+        difference, self.cwiseAbs().maxCoeff(), sub_world, sub_self);
+  double worst = 0;
+  MPI_Allreduce(&difference, &worst, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+  EXPECT_GT(self.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_LT(worst, 1e-5);
+}
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  fluid::ensure_petsc(&argc, &argv);
+  if (world_rank() != 0) {
+    auto& listeners = ::testing::UnitTest::GetInstance()->listeners();
+    delete listeners.Release(listeners.default_result_printer());
+  }
+  return RUN_ALL_TESTS();
+}
