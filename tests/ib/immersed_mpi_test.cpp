@@ -1,12 +1,14 @@
 // Immersed bodies on 2 MPI ranks against 1 (STYLE.md 8): the same immersed-boundary flow is
 // run once on both ranks (Communicator::kWorld) and once on each rank alone
 // (Communicator::kSelf), and the velocity and pressure sampled at every cell centre must
-// agree. Two flows: the circular Couette flow of immersed_flow_test.cpp (static bodies, a
-// rotating-wall velocity field) and a closed box stirred by a moving lid around a sphere
-// that oscillates along x (the level sets are regenerated every step). Two more cases compare
-// the constraints themselves (point states, reconstruction stencils and values) of each
-// rank's part of the grid with the serial ones, which locates a disagreement when the flows
-// differ. Run under `mpiexec -np 2` (CTest test ib.mpi-ranks); on one rank the cases fail.
+// agree, and so must the surface tractions of every triangle side. Three flows: the
+// circular Couette flow of immersed_flow_test.cpp (static bodies, a rotating-wall velocity
+// field), a closed box stirred by a moving lid around a sphere that oscillates along x (the
+// level sets are regenerated every step), and a thin plate (vertex velocities) oscillating
+// across a duct on the partition plane, its two faces on different ranks. Three more cases
+// compare the constraints themselves (point states, reconstruction stencils and values) of
+// each rank's part of the grid with the serial ones, which locates a disagreement when the
+// flows differ. Run under `mpiexec -np 2` (CTest test ib.mpi-ranks); on one rank the cases fail.
 //
 // Tolerance of the flows: 1e-8 of the velocity scale (and of the pressure scale rho U^2).
 // Both runs solve the same discrete equations; they differ in the partition only: in the
