@@ -9,6 +9,7 @@
 
 #include "common/core/error.hpp"
 #include "common/core/log.hpp"
+#include "solver/fluid/flow_view.hpp"
 #include "solver/ib/traction.hpp"
 
 namespace valvesim::fsi {
@@ -128,17 +129,7 @@ CouplingStepStats CoupledSolver::step(double dt) {
     fluid_.step(dt);
     // Tractions on the body, summed over the ranks (each evaluates its own triangles).
     const auto fields = fluid_.local_fields();
-    ib::FlowView view;
-    view.axes = &fluid_.model().axes;
-    view.layout = &layout;
-    view.constraints = &fluid_.immersed();
-    view.values = &fields.values;
-    view.viscosity = fluid_.model().viscosity;
-    view.density = fluid_.model().density;
-    if (const auto& f = fluid_.model().body_force) {
-      const double time = fluid_.time();
-      view.body_force = [&f, time](const Eigen::Vector3d& x) { return f(x, time); };
-    }
+    const ib::FlowView view = fluid::flow_view(fluid_, fields, layout);
     const ib::SurfaceTractions tr = ib::compute_tractions(
         view, bodies_.bodies()[body_], bodies_.half_thickness(body_), settings_.traction);
     std::vector<double> packed(8 * ntri);  // 2 x (3 traction + 1 valid) per triangle

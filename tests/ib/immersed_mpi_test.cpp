@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "common/mesh/surface_mesh.hpp"
+#include "solver/fluid/flow_view.hpp"
 #include "solver/fluid/fluid_solver.hpp"
 #include "solver/ib/immersed_boundary.hpp"
 #include "solver/ib/traction.hpp"
@@ -232,13 +233,7 @@ FlowResult run_flow(const ImmersedCase& c, fluid::Communicator comm) {
   FlowResult out{solver.sample(cell_centres(c.model.axes)), solver.ranks(), {}};
   const auto fields = solver.local_fields();
   const auto layout = solver.layout();
-  ib::FlowView view;
-  view.axes = &c.model.axes;
-  view.layout = &layout;
-  view.constraints = &solver.immersed();
-  view.values = &fields.values;
-  view.viscosity = c.model.viscosity;
-  view.density = c.model.density;
+  const ib::FlowView view = fluid::flow_view(solver, fields, layout);
   for (std::size_t b = 0; b < bodies.bodies().size(); ++b) {
     const ib::SurfaceTractions tr =
         ib::compute_tractions(view, bodies.bodies()[b], bodies.half_thickness(b));

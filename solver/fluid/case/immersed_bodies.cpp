@@ -15,6 +15,7 @@
 #include "common/core/log.hpp"
 #include "common/io/pvd_writer.hpp"
 #include "common/mesh/surface_mesh.hpp"
+#include "solver/fluid/flow_view.hpp"
 #include "solver/ib/immersed_boundary.hpp"
 #include "solver/ib/traction.hpp"
 
@@ -210,17 +211,7 @@ struct ImmersedBodies::Impl {
       const FluidSolver& solver, const std::function<bool(std::size_t)>& wanted) const {
     const auto fields = solver.local_fields();
     const auto layout = solver.layout();
-    ib::FlowView view;
-    view.axes = &solver.model().axes;
-    view.layout = &layout;
-    view.constraints = &solver.immersed();
-    view.values = &fields.values;
-    view.viscosity = solver.model().viscosity;
-    view.density = solver.model().density;
-    if (const auto& f = solver.model().body_force) {
-      const double time = solver.time();
-      view.body_force = [&f, time](const Eigen::Vector3d& x) { return f(x, time); };
-    }
+    const ib::FlowView view = flow_view(solver, fields, layout);
     std::vector<ib::SurfaceTractions> out(entries.size());
     for (std::size_t k = 0; k < entries.size(); ++k) {
       if (!wanted(k)) continue;
@@ -465,13 +456,7 @@ std::vector<BodyLoad> ImmersedBodies::loads(const FluidSolver& solver) {
     FluidSolver::LocalFields fields = solver.local_fields();
     const auto layout = solver.layout();
     const auto& axes = solver.model().axes;
-    ib::FlowView view;
-    view.axes = &axes;
-    view.layout = &layout;
-    view.constraints = &solver.immersed();
-    view.values = &fields.values;
-    view.viscosity = solver.model().viscosity;
-    view.density = solver.model().density;
+    const ib::FlowView view = flow_view(solver, fields, layout);
     const double dt = solver.time() - m.cv_old_time;
     const bool unsteady = m.cv_old.has_value() && dt > 0;
     for (std::size_t k = 0; k < m.entries.size(); ++k) {
