@@ -159,23 +159,35 @@ void Interface::check_tractions(const std::vector<Eigen::Matrix3Xd>& traction,
   }
 }
 
-Eigen::VectorXd Interface::nodal_forces(const mesh::SurfaceMesh& current,
-                                        const std::vector<Eigen::Matrix3Xd>& traction,
-                                        const std::vector<std::vector<char>>& valid) const {
-  check_surface(current, "nodal_forces");
+Eigen::Matrix3Xd Interface::triangle_loads(const mesh::SurfaceMesh& current,
+                                           const std::vector<Eigen::Matrix3Xd>& traction,
+                                           const std::vector<std::vector<char>>& valid,
+                                           const char* what) const {
+  check_surface(current, what);
   check_tractions(traction, valid);
-  Eigen::Matrix3Xd vertex_force =
-      Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(weights_.size()));
+  Eigen::Matrix3Xd out = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(triangles_.size()));
   for (std::size_t t = 0; t < triangles_.size(); ++t) {
     const auto& tri = current.triangles[t];
     const Eigen::Vector3d a = current.points.col(tri[0]), b = current.points.col(tri[1]),
                           c = current.points.col(tri[2]);
     const double area = 0.5 * (b - a).cross(c - a).norm();
-    Eigen::Vector3d load = Eigen::Vector3d::Zero();
     for (std::size_t s = 0; s < traction.size(); ++s)
-      if (valid.empty() || valid[s][t]) load += traction[s].col(static_cast<Eigen::Index>(t));
-    for (int v = 0; v < 3; ++v) vertex_force.col(tri[v]) += (area / 3.0) * load;
+      if (valid.empty() || valid[s][t])
+        out.col(static_cast<Eigen::Index>(t)) +=
+            area * traction[s].col(static_cast<Eigen::Index>(t));
   }
+  return out;
+}
+
+Eigen::VectorXd Interface::nodal_forces(const mesh::SurfaceMesh& current,
+                                        const std::vector<Eigen::Matrix3Xd>& traction,
+                                        const std::vector<std::vector<char>>& valid) const {
+  const Eigen::Matrix3Xd load = triangle_loads(current, traction, valid, "nodal_forces");
+  Eigen::Matrix3Xd vertex_force =
+      Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(weights_.size()));
+  for (std::size_t t = 0; t < triangles_.size(); ++t)
+    for (int v = 0; v < 3; ++v)
+      vertex_force.col(current.triangles[t][v]) += load.col(static_cast<Eigen::Index>(t)) / 3.0;
   Eigen::VectorXd out = Eigen::VectorXd::Zero(3 * num_nodes_);
   for (std::size_t k = 0; k < weights_.size(); ++k)
     for (const Weight& w : weights_[k])
@@ -186,19 +198,7 @@ Eigen::VectorXd Interface::nodal_forces(const mesh::SurfaceMesh& current,
 Eigen::Vector3d Interface::total_force(const mesh::SurfaceMesh& current,
                                        const std::vector<Eigen::Matrix3Xd>& traction,
                                        const std::vector<std::vector<char>>& valid) const {
-  check_surface(current, "total_force");
-  check_tractions(traction, valid);
-  Eigen::Vector3d total = Eigen::Vector3d::Zero();
-  for (std::size_t t = 0; t < triangles_.size(); ++t) {
-    const auto& tri = current.triangles[t];
-    const Eigen::Vector3d a = current.points.col(tri[0]), b = current.points.col(tri[1]),
-                          c = current.points.col(tri[2]);
-    const double area = 0.5 * (b - a).cross(c - a).norm();
-    for (std::size_t s = 0; s < traction.size(); ++s)
-      if (valid.empty() || valid[s][t])
-        total += area * traction[s].col(static_cast<Eigen::Index>(t));
-  }
-  return total;
+  return triangle_loads(current, traction, valid, "total_force").rowwise().sum();
 }
 
 }  // namespace valvesim::fsi

@@ -81,6 +81,11 @@ class Interface {
   std::vector<std::vector<Weight>> weights_;  ///< per vertex: solid nodes and weights
   std::vector<std::array<std::int32_t, 3>> triangles_;
   void check_surface(const mesh::SurfaceMesh& current, const char* what) const;
+  /// t A per triangle (sum over the valid sides), after checking the inputs.
+  Eigen::Matrix3Xd triangle_loads(const mesh::SurfaceMesh& current,
+                                  const std::vector<Eigen::Matrix3Xd>& traction,
+                                  const std::vector<std::vector<char>>& valid,
+                                  const char* what) const;
   void check_tractions(const std::vector<Eigen::Matrix3Xd>& traction,
                        const std::vector<std::vector<char>>& valid) const;
 };

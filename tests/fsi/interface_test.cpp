@@ -118,10 +118,15 @@ TEST(Interface, NodalForcesConserveForceMomentAndVirtualWork) {
     Eigen::Vector3d nodal = Eigen::Vector3d::Zero();
     for (Eigen::Index j = 0; j < m.points.cols(); ++j) nodal += f.segment<3>(3 * j);
     const Eigen::Vector3d total = in.total_force(s, traction, valid);
-    // Moment about a point off the surface: the triangle loads act at the centroids.
+    // Moment about a point off the surface (the triangle loads act at the centroids) and
+    // virtual work: f . du must equal sum over triangles of (t A) . (mean vertex du), the
+    // integral of the traction against the linearly interpolated virtual motion.
     const Eigen::Vector3d about(0.003, -0.002, 0.02);
+    const Eigen::VectorXd du = random_vector(3 * m.points.cols(), 1.0, rng);
+    const Eigen::Matrix3Xd dv = in.vertex_values(du);
     Eigen::Vector3d moment = Eigen::Vector3d::Zero();
     Eigen::Vector3d by_hand = Eigen::Vector3d::Zero();
+    double work = 0;
     for (std::size_t t = 0; t < s.num_triangles(); ++t) {
       const auto& tri = s.triangles[t];
       const Eigen::Vector3d a = s.points.col(tri[0]), b = s.points.col(tri[1]),
@@ -132,6 +137,7 @@ TEST(Interface, NodalForcesConserveForceMomentAndVirtualWork) {
         if (valid[side][t]) load += traction[side].col(static_cast<Eigen::Index>(t));
       moment += ((a + b + c) / 3.0 - about).cross(area * load);
       by_hand += area * load;
+      work += area * load.dot((dv.col(tri[0]) + dv.col(tri[1]) + dv.col(tri[2])) / 3.0);
     }
     const Eigen::Vector3d nodal_m = nodal_moment(m, u, f, about);
     const double force_error = (nodal - total).norm() / total.norm();
@@ -141,22 +147,6 @@ TEST(Interface, NodalForcesConserveForceMomentAndVirtualWork) {
     EXPECT_LT((total - by_hand).norm(), 1e-14 * total.norm());
     EXPECT_LT(force_error, 1e-13);
     EXPECT_LT(moment_error, 1e-11);
-
-    // Virtual work: f . du equals sum over triangles of (t A) . (mean vertex du), the
-    // integral of the traction against the linearly interpolated virtual motion.
-    const Eigen::VectorXd du = random_vector(3 * m.points.cols(), 1.0, rng);
-    const Eigen::Matrix3Xd dv = in.vertex_values(du);
-    double work = 0;
-    for (std::size_t t = 0; t < s.num_triangles(); ++t) {
-      const auto& tri = s.triangles[t];
-      const Eigen::Vector3d a = s.points.col(tri[0]), b = s.points.col(tri[1]),
-                            c = s.points.col(tri[2]);
-      const double area = 0.5 * (b - a).cross(c - a).norm();
-      Eigen::Vector3d load = Eigen::Vector3d::Zero();
-      for (int side = 0; side < 2; ++side)
-        if (valid[side][t]) load += traction[side].col(static_cast<Eigen::Index>(t));
-      work += area * load.dot((dv.col(tri[0]) + dv.col(tri[1]) + dv.col(tri[2])) / 3.0);
-    }
     EXPECT_NEAR(f.dot(du), work, 1e-13 * std::abs(work));
   }
 }
