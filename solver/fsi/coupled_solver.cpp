@@ -31,7 +31,8 @@ CoupledSolver::CoupledSolver(fluid::FluidSolver& fluid, ib::ImmersedBoundary& bo
       solid_(solid),
       interface_(std::move(interface)),
       settings_(std::move(settings)),
-      accelerator_(settings_.accelerator, static_cast<Eigen::Index>(3 * interface_.nodes().size())),
+      nodes_(interface_.nodes()),
+      accelerator_(settings_.accelerator, static_cast<Eigen::Index>(3 * nodes_.size())),
       root_(fluid.rank() == 0) {
   if (body_ >= bodies_.bodies().size()) {
     throw Error(fmt::format("fsi::CoupledSolver: body {} of {}", body_, bodies_.bodies().size()),
@@ -75,18 +76,16 @@ CoupledSolver::CoupledSolver(fluid::FluidSolver& fluid, ib::ImmersedBoundary& bo
 }
 
 Eigen::VectorXd CoupledSolver::gather(const Eigen::VectorXd& full) const {
-  const auto nodes = interface_.nodes();
-  Eigen::VectorXd out(static_cast<Eigen::Index>(3 * nodes.size()));
-  for (std::size_t k = 0; k < nodes.size(); ++k)
-    out.segment<3>(static_cast<Eigen::Index>(3 * k)) = full.segment<3>(3 * nodes[k]);
+  Eigen::VectorXd out(static_cast<Eigen::Index>(3 * nodes_.size()));
+  for (std::size_t k = 0; k < nodes_.size(); ++k)
+    out.segment<3>(static_cast<Eigen::Index>(3 * k)) = full.segment<3>(3 * nodes_[k]);
   return out;
 }
 
 Eigen::VectorXd CoupledSolver::scatter(const Eigen::VectorXd& d) const {
-  const auto nodes = interface_.nodes();
   Eigen::VectorXd out = Eigen::VectorXd::Zero(3 * interface_.num_solid_nodes());
-  for (std::size_t k = 0; k < nodes.size(); ++k)
-    out.segment<3>(3 * nodes[k]) = d.segment<3>(static_cast<Eigen::Index>(3 * k));
+  for (std::size_t k = 0; k < nodes_.size(); ++k)
+    out.segment<3>(3 * nodes_[k]) = d.segment<3>(static_cast<Eigen::Index>(3 * k));
   return out;
 }
 

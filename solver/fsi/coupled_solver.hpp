@@ -100,6 +100,7 @@ class CoupledSolver {
   SolidPart solid_;
   Interface interface_;
   CouplingSettings settings_;
+  std::vector<std::int32_t> nodes_;  ///< interface_.nodes(): the interface dofs' order
   Accelerator accelerator_;
   bool root_ = true;
   Eigen::VectorXd d_, v_, a_;  ///< accepted interface kinematics (all ranks)
