@@ -6,11 +6,11 @@
 // stop the two at different subiterations, within the coupling tolerance of each other) with
 // the Irons-Tuck accelerator (no discrete decisions such as IQN-ILS's column filter).
 // Tolerance: 1e-5 of the displacement, ten times below the coupling tolerance of the
-// serial test (1e-4). Measured: the first subiteration agrees to 1.4e-10; from the second
-// (the fluid restored to the start of the step, the body moved) the force on the plate
-// differs by 1.6e-8 (not the Poisson tolerance: the same at rtol 1e-12; not the tractions
-// or the constraints: ib.mpi-ranks compares them for a thin plate moving across the
-// partition, 3.7e-11), which the added-mass iteration amplifies to 2.5e-6 after 12 steps.
+// serial test (1e-4). Measured: the first subiteration agrees to 1.4e-10; the second
+// subiteration's proposal then differs by 1e-13 m, and the flow responds with 3e-7 m/s
+// (with both proposals rounded alike the flows agree to 7e-11: a discontinuity of the
+// discretisation in the surface position, docs/fsi-coupling.md), which the added-mass
+// iteration amplifies to 2.5e-6 of the displacement after 12 steps.
 // A partition error (a lost traction, a rank that moves another surface) changes the
 // displacement by O(1) of the step's motion. Run under `mpiexec -np 2` (CTest test
 // fsi.mpi-ranks).

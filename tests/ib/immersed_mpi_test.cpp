@@ -4,9 +4,10 @@
 // agree, and so must the surface tractions of every triangle side. Three flows: the
 // circular Couette flow of immersed_flow_test.cpp (static bodies, a rotating-wall velocity
 // field), a closed box stirred by a moving lid around a sphere that oscillates along x (the
-// level sets are regenerated every step), and a thin plate (vertex velocities) oscillating
-// across a duct on the partition plane, its two faces on different ranks. Three more cases
-// compare the constraints themselves (point states, reconstruction stencils and values) of
+// level sets are regenerated every step), and a thin plate deforming across a duct on the
+// partition plane (vertex velocities; its two faces on different ranks), also with a trial
+// step and FluidSolver::restore() before every step, as the coupled subiterations do. Three more
+// cases compare the constraints themselves (point states, reconstruction stencils and values) of
 // each rank's part of the grid with the serial ones, which locates a disagreement when the
 // flows differ. Run under `mpiexec -np 2` (CTest test ib.mpi-ranks); on one rank the cases fail.
 //
@@ -77,6 +78,9 @@ struct ImmersedCase {
   double velocity_scale = 0;  // U [m/s]; the pressure scale is rho U^2
   /// Moves the bodies to time t (nullptr: static bodies).
   std::function<void(ib::ImmersedBoundary&, double t)> move;
+  /// Before every step, a trial step to another position from the saved state, then the
+  /// state restored (FluidSolver::state / restore, as the coupled subiterations do).
+  bool trial_steps = false;
 };
 
 // Circular Couette flow between an inner cylinder rotating at omega 1 (a closed body with a
@@ -151,10 +155,11 @@ ImmersedCase lid_driven_sphere(int n, int steps) {
 }
 
 // A thin curved plate (a leaflet, kThin) across a square duct between pressures 1 Pa and 0
-// (2n x n x n cells), its mid-surface x = x_p(t) + b (1 - (y^2 + z^2) / 0.98) over
-// [-0.7, 0.7]^2 (reaching beyond the walls), moving along x with x_p(t) = 1 + 0.3 h +
-// A sin(w t) near the middle of the duct, where the 2-rank partition splits it: the two
-// faces of the numerical thickness lie on different ranks.
+// (2n x n x n cells), its mid-surface x = 1 + 0.3 h + b (1 - (y^2 + z^2) / 0.98) over
+// [-0.7, 0.7]^2 (reaching beyond the walls), deforming along x by A sin(w t) max(0, 1 -
+// (y^2 + z^2) / 0.5) with the matching vertex velocities (as the coupling moves a leaflet),
+// in the middle of the duct, where the 2-rank partition splits it: the two faces of the
+// numerical thickness lie on different ranks.
 ImmersedCase thin_plate_in_duct(int n, int steps) {
   const double h = 1.0 / n, amplitude = 0.02, w = 6.0, bulge = 0.01;
   ImmersedCase c;
@@ -192,9 +197,13 @@ ImmersedCase thin_plate_in_duct(int n, int steps) {
   c.velocity_scale = 0.5;
   c.move = [rest, amplitude, w](ib::ImmersedBoundary& bodies, double t) {
     Eigen::Matrix3Xd points = rest;
-    points.row(0).array() += amplitude * std::sin(w * t);
     Eigen::Matrix3Xd velocity = Eigen::Matrix3Xd::Zero(3, rest.cols());
-    velocity.row(0).setConstant(amplitude * w * std::cos(w * t));
+    for (Eigen::Index j = 0; j < rest.cols(); ++j) {
+      const double shape =
+          std::max(0.0, 1 - (rest(1, j) * rest(1, j) + rest(2, j) * rest(2, j)) / 0.5);
+      points(0, j) += amplitude * std::sin(w * t) * shape;
+      velocity(0, j) = amplitude * w * std::cos(w * t) * shape;
+    }
     bodies.move_body(0, points, velocity);
   };
   return c;
@@ -224,6 +233,13 @@ FlowResult run_flow(const ImmersedCase& c, fluid::Communicator comm) {
   solver.set_immersed(bodies.constraints());
   solver.initialize(0);
   for (int k = 0; k < c.steps; ++k) {
+    if (c.trial_steps) {
+      const fluid::FluidSolver::State start = solver.state();
+      c.move(bodies, (k + 1.5) * c.dt);
+      solver.set_immersed(bodies.constraints());
+      solver.step(c.dt);
+      solver.restore(start);
+    }
     if (c.move) {  // the constraints of the step's end time
       c.move(bodies, (k + 1) * c.dt);
       solver.set_immersed(bodies.constraints());
@@ -487,6 +503,13 @@ TEST(ImmersedMpi, MovingThinPlateConstraintsOfEachRankMatchTheSerialOnes) {
 
 TEST(ImmersedMpi, ThinPlateMovingAcrossADuctIsTheSameOnTwoRanksAndOne) {
   expect_same_flow(thin_plate_in_duct(16, 20));
+}
+
+TEST(ImmersedMpi, ThinPlateWithTrialStepsAndRestoresIsTheSameOnTwoRanksAndOne) {
+  ImmersedCase c = thin_plate_in_duct(16, 10);
+  c.name += " (a trial step and a restore before each step)";
+  c.trial_steps = true;
+  expect_same_flow(c);
 }
 
 TEST(ImmersedMpi, CouetteFlowIsTheSameOnTwoRanksAndOne) { expect_same_flow(couette(24, 40)); }
