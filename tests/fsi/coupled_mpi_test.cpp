@@ -8,9 +8,10 @@
 // Tolerance: 1e-5 of the displacement, ten times below the coupling tolerance of the
 // serial test (1e-4). Measured: the first subiteration agrees to 1.4e-10; the second
 // subiteration's proposal then differs by 1e-13 m, and the flow responds with 3e-7 m/s
-// (with both proposals rounded alike the flows agree to 7e-11: a discontinuity of the
-// discretisation in the surface position, docs/fsi-coupling.md), which the added-mass
-// iteration amplifies to 2.5e-6 of the displacement after 12 steps.
+// (with both proposals rounded alike the flows agree to 7e-11): grid points on the medial
+// axis of the mid-surface's concave folds have two equally near closest points, and
+// round-off picks one (docs/fsi-coupling.md). The added-mass iteration amplifies that to
+// 2.5e-6 of the displacement after 12 steps.
 // A partition error (a lost traction, a rank that moves another surface) changes the
 // displacement by O(1) of the step's motion. Run under `mpiexec -np 2` (CTest test
 // fsi.mpi-ranks).
