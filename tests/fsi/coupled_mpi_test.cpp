@@ -20,6 +20,7 @@
 
 #include <cstdio>
 
+#include "tests/common/mpi_test_main.hpp"
 #include "tests/fsi/plate_case.hpp"
 
 using namespace valvesim;
@@ -68,12 +69,4 @@ TEST(CoupledMpi, PlateAcrossADuctIsTheSameOnTwoRanksAndOne) {
   EXPECT_LT(worst, 1e-5);
 }
 
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  fluid::ensure_petsc(&argc, &argv);
-  if (world_rank() != 0) {
-    auto& listeners = ::testing::UnitTest::GetInstance()->listeners();
-    delete listeners.Release(listeners.default_result_printer());
-  }
-  return RUN_ALL_TESTS();
-}
+int main(int argc, char** argv) { return test::run_all_tests_on_every_rank(argc, argv); }

@@ -34,6 +34,7 @@
 #include "solver/fluid/fluid_solver.hpp"
 #include "solver/ib/immersed_boundary.hpp"
 #include "solver/ib/traction.hpp"
+#include "tests/common/mpi_test_main.hpp"
 
 using namespace valvesim;
 
@@ -518,14 +519,4 @@ TEST(ImmersedMpi, LidDrivenBoxWithAMovingSphereIsTheSameOnTwoRanksAndOne) {
   expect_same_flow(lid_driven_sphere(24, 30));
 }
 
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  fluid::ensure_petsc(&argc, &argv);
-  // Every rank runs every case (the flows are collective); rank 0 reports. The verdicts
-  // are reduced over the ranks, so all ranks pass or fail together.
-  if (world_rank() != 0) {
-    auto& listeners = ::testing::UnitTest::GetInstance()->listeners();
-    delete listeners.Release(listeners.default_result_printer());
-  }
-  return RUN_ALL_TESTS();
-}
+int main(int argc, char** argv) { return test::run_all_tests_on_every_rank(argc, argv); }
