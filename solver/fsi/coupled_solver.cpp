@@ -147,7 +147,7 @@ CouplingStepStats CoupledSolver::step(double dt) {
           traction[s](c, static_cast<Eigen::Index>(t)) = packed[8 * t + 4 * s + c];
         valid[s][t] = packed[8 * t + 4 * s + 3] > 0.5 ? 1 : 0;
       }
-    const mesh::SurfaceMesh surface = bodies_.bodies()[body_].surface;
+    const mesh::SurfaceMesh& surface = bodies_.bodies()[body_].surface;
     stats.force = interface_.total_force(surface, traction, valid);
     stats.seconds_fluid += seconds_since(t0);
 
