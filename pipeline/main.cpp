@@ -11,6 +11,7 @@
 #include "common/core/log.hpp"
 #include "pipeline/case_command.hpp"
 #include "pipeline/process.hpp"
+#include "pipeline/synth_command.hpp"
 #include "pipeline/verify_command.hpp"
 #include "valvesim/version.hpp"
 
@@ -78,6 +79,23 @@ int main(int argc, char** argv) {
                    "override a ${name:default} parameter of the case file (name=value)");
   kase->add_option("--output", case_out, "output folder (overrides output.folder)");
 
+  auto* synth = app.add_subcommand(
+      "synth", "write a synthetic patient (point cloud + ground truth) for a TAV, BAV or BHV");
+  std::string synth_folder, synth_spec, synth_type;
+  long synth_seed = -1;
+  bool synth_force = false, synth_defaults = false;
+  synth->add_option("FOLDER", synth_folder, "patient folder to create");
+  synth->add_option("--spec", synth_spec,
+                    "specification file (.yaml); `--print-defaults` lists its keys");
+  synth->add_option("--type", synth_type, "valve type, overriding the specification")
+      ->check(CLI::IsMember({"tav", "bav", "bhv"}));
+  synth->add_option("--seed", synth_seed, "random seed, overriding the specification")
+      ->check(CLI::NonNegativeNumber);
+  synth->add_flag("--force", synth_force,
+                  "replace an existing folder (once the new one is complete)");
+  synth->add_flag("--print-defaults", synth_defaults,
+                  "print every specification key with its default, unit and help");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -107,6 +125,16 @@ int main(int argc, char** argv) {
             "run `valvesim case FILE.yaml`, or `valvesim case --print-defaults` for the format");
       }
       return valvesim::run_case(case_file, parse_sets(sets), case_out);
+    }
+    if (synth->parsed()) {
+      if (synth_defaults) {
+        std::cout << valvesim::synth_spec_defaults();
+        return 0;
+      }
+      std::map<std::string, std::string> overrides;
+      if (!synth_type.empty()) overrides["type"] = synth_type;
+      if (synth_seed >= 0) overrides["seed"] = std::to_string(synth_seed);
+      return valvesim::run_synth(synth_folder, synth_spec, overrides, synth_force);
     }
   } catch (const valvesim::Error& e) {
     std::fprintf(stderr, "valvesim: error: %s\n", e.what());

@@ -149,3 +149,22 @@ add_test(NAME pipeline.docs.fsi_case_examples
                  -DDOC=${PROJECT_SOURCE_DIR}/docs/fsi-case-format.md -DWORK=${work}/fsi-doc-examples
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/doc_examples.cmake)
 set_tests_properties(pipeline.docs.fsi_case_examples PROPERTIES LABELS unit TIMEOUT 300)
+
+# `valvesim synth`: writes a complete patient folder; refuses to overwrite one; a misspelt
+# key of the specification is named with its line and the nearest key.
+valvesim_cli_test(synth_writes_patient
+  EXPECT -DEXIT=0 "-DMATCH_1=synth: bav valve, 2 leaflets \\(N, RL\\)" "-DMATCH_2=wrote .*synth-bav"
+         -DFILE=${work}/synth-bav/patient.yaml "-DFILE_MATCH_1=valve_type: bav"
+         "-DFILE_MATCH_2=structure: leaflet-RL"
+  ARGS synth ${work}/synth-bav --type bav --seed 2 --force)
+valvesim_cli_test(synth_existing_folder
+  EXPECT -DEXIT=2 "-DMATCH_1=the patient folder already exists" "-DMATCH_2=--force"
+  ARGS synth ${PROJECT_SOURCE_DIR}/data)
+file(WRITE ${work}/synth-misspelt.yaml "type: tav\nroot:\n  anulus_diameter: 23 mm\n")
+valvesim_cli_test(synth_misspelt_key
+  EXPECT -DEXIT=2 "-DMATCH_1=synth-misspelt.yaml:3: .*unknown key 'anulus_diameter'"
+         "-DMATCH_2=did you mean 'annulus_diameter'\\?"
+  ARGS synth ${work}/unused-synth --spec ${work}/synth-misspelt.yaml)
+valvesim_cli_test(synth_print_defaults
+  EXPECT -DEXIT=0 "-DMATCH_1=\n#? *annulus_diameter: 0.025 +# real, m" "-DMATCH_2=commissural_angle"
+  ARGS synth --print-defaults)

@@ -1,0 +1,179 @@
+#include "preprocess/io/point_cloud_file.hpp"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Point_set_3.h>
+#include <CGAL/Point_set_3/IO.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <sstream>
+
+#include "common/core/error.hpp"
+#include "common/io/atomic_file.hpp"
+
+namespace valvesim::preprocess {
+
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using PointSet = CGAL::Point_set_3<Kernel::Point_3>;
+
+std::string extension_of(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+Error unknown_extension(const std::filesystem::path& path) {
+  return Error("unknown point-cloud format '" + path.extension().string() + "'", file_context(path),
+               "use a .ply or .csv file");
+}
+
+template <class T>
+bool read_labels(PointSet& set, std::vector<int>& labels) {
+  auto [map, found] = set.template property_map<T>("label");
+  if (!found) return false;
+  labels.reserve(set.size());
+  for (auto index : set) labels.push_back(static_cast<int>(map[index]));
+  return true;
+}
+
+LabelledPointCloud read_ply(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error("cannot open the point-cloud file", file_context(path), "check the path");
+  PointSet set;
+  if (!CGAL::IO::read_PLY(in, set) || set.size() == 0) {
+    throw Error(
+        "is not a readable PLY point cloud (truncated, empty, or no x/y/z vertex "
+        "properties)",
+        file_context(path), "export the cloud again as PLY with vertex x, y, z");
+  }
+  LabelledPointCloud cloud;
+  cloud.points.resize(3, static_cast<Eigen::Index>(set.size()));
+  Eigen::Index i = 0;
+  for (auto index : set) {
+    const auto& p = set.point(index);
+    cloud.points.col(i) = Eigen::Vector3d(p.x(), p.y(), p.z());
+    if (!cloud.points.col(i).allFinite()) {
+      throw Error("vertex " + std::to_string(i) + " has a non-finite coordinate",
+                  file_context(path), "remove or repair that point");
+    }
+    ++i;
+  }
+  read_labels<std::int32_t>(set, cloud.labels) || read_labels<std::uint32_t>(set, cloud.labels) ||
+      read_labels<std::int16_t>(set, cloud.labels) ||
+      read_labels<std::uint16_t>(set, cloud.labels) ||
+      read_labels<std::int8_t>(set, cloud.labels) || read_labels<std::uint8_t>(set, cloud.labels);
+  return cloud;
+}
+
+LabelledPointCloud read_csv(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw Error("cannot open the point-cloud file", file_context(path), "check the path");
+  std::string line;
+  int line_number = 0;
+  std::vector<Eigen::Vector3d> points;
+  std::vector<int> labels;
+  bool has_label = false;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    std::replace(line.begin(), line.end(), ',', ' ');
+    if (line_number == 1 && std::isalpha(static_cast<unsigned char>(line[0]))) {
+      has_label = line.find("label") != std::string::npos;
+      continue;
+    }
+    std::istringstream fields(line);
+    Eigen::Vector3d x;
+    if (!(fields >> x[0] >> x[1] >> x[2])) {
+      throw Error("expects three coordinates" + std::string(has_label ? " and a label" : ""),
+                  file_context(path, {}, line, line_number), "fix or remove this line");
+    }
+    if (!x.allFinite()) {
+      throw Error("has a non-finite coordinate", file_context(path, {}, line, line_number),
+                  "fix or remove this point");
+    }
+    if (has_label) {
+      double label = 0.0;
+      if (!(fields >> label) || label != std::floor(label)) {
+        throw Error("expects an integer label after the coordinates",
+                    file_context(path, "label", line, line_number), "fix this line");
+      }
+      labels.push_back(static_cast<int>(label));
+    }
+    points.push_back(x);
+  }
+  if (points.empty()) {
+    throw Error("holds no points", file_context(path), "check that the file is complete");
+  }
+  LabelledPointCloud cloud;
+  cloud.points.resize(3, static_cast<Eigen::Index>(points.size()));
+  for (std::size_t i = 0; i < points.size(); ++i)
+    cloud.points.col(static_cast<Eigen::Index>(i)) = points[i];
+  cloud.labels = std::move(labels);
+  return cloud;
+}
+
+}  // namespace
+
+void write_point_cloud(const std::filesystem::path& path, const LabelledPointCloud& cloud,
+                       const std::string& comment) {
+  if (cloud.labels.size() != cloud.size()) {
+    throw Error("the cloud has " + std::to_string(cloud.size()) + " points but " +
+                    std::to_string(cloud.labels.size()) + " labels",
+                file_context(path), "give one label per point");
+  }
+  const std::string ext = extension_of(path);
+  if (ext != ".ply" && ext != ".csv") throw unknown_extension(path);
+  io::AtomicFile out(path);
+  {
+    std::ofstream os(out.temp_path(), std::ios::binary);
+    if (!os) {
+      throw Error("cannot write the point-cloud file", file_context(path),
+                  "check that the folder is writable");
+    }
+    if (ext == ".ply") {
+      PointSet set;
+      set.reserve(cloud.size());
+      auto [label_map, created] = set.add_property_map<std::int32_t>("label", 0);
+      (void)created;
+      for (std::size_t i = 0; i < cloud.size(); ++i) {
+        const Eigen::Vector3d x = cloud.points.col(static_cast<Eigen::Index>(i));
+        const auto index = *set.insert(Kernel::Point_3(x.x(), x.y(), x.z()));
+        label_map[index] = cloud.labels[i];
+      }
+      CGAL::IO::set_mode(os, CGAL::IO::ASCII);
+      if (!CGAL::IO::write_PLY(os, set, comment, CGAL::parameters::stream_precision(10))) {
+        throw Error("writing the PLY file failed", file_context(path), "check the disk");
+      }
+    } else {
+      os << "x,y,z,label\n";
+      os.precision(10);
+      for (std::size_t i = 0; i < cloud.size(); ++i) {
+        const Eigen::Vector3d x = cloud.points.col(static_cast<Eigen::Index>(i));
+        os << x.x() << ',' << x.y() << ',' << x.z() << ',' << cloud.labels[i] << '\n';
+      }
+    }
+    if (!os.flush()) {
+      throw Error("writing the point-cloud file failed", file_context(path), "check the disk");
+    }
+  }
+  out.commit();
+}
+
+LabelledPointCloud read_point_cloud(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) {
+    throw Error("the point-cloud file does not exist", file_context(path), "check the path");
+  }
+  const std::string ext = extension_of(path);
+  if (ext == ".ply") return read_ply(path);
+  if (ext == ".csv") return read_csv(path);
+  throw unknown_extension(path);
+}
+
+}  // namespace valvesim::preprocess

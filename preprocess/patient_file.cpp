@@ -1,0 +1,114 @@
+#include "preprocess/patient_file.hpp"
+
+#include <algorithm>
+#include <set>
+
+#include "common/config/parse.hpp"
+#include "common/core/error.hpp"
+
+namespace valvesim::preprocess {
+
+namespace {
+
+config::Schema make_schema() {
+  config::Schema patient;
+  patient.string("id", config::required, "patient identifier")
+      .string("valve_type", config::required, "tav, bav or bhv", {"tav", "bav", "bhv"})
+      .string("unit", "mm", "unit of the coordinates in the input files", {"mm", "m"})
+      .string_list("leaflets", config::required, "leaflet names, in label order");
+  config::Schema label;
+  label.integer("value", config::required, "label value in the file")
+      .string("structure", config::required, "root or leaflet-<name>");
+  config::Schema cloud;
+  cloud.string("file", config::required, "point-cloud file (.ply or .csv), relative to the folder")
+      .string("structure", config::optional, "the structure of a single-structure file")
+      .list("labels", label, "label value -> structure of a labelled file");
+  config::Schema schema;
+  schema.section("patient", patient, "who and what", config::required)
+      .list("pointcloud", cloud, "the point-cloud files", config::required)
+      .string("landmarks", config::optional, "3D Slicer markups JSON with user landmarks");
+  return schema;
+}
+
+}  // namespace
+
+const config::Schema& patient_schema() {
+  static const config::Schema schema = make_schema();
+  return schema;
+}
+
+PatientFile read_patient_file(const std::filesystem::path& folder) {
+  const std::filesystem::path path = folder / "patient.yaml";
+  if (!std::filesystem::exists(path)) {
+    throw Error("the patient folder has no patient.yaml", file_context(path),
+                "create it (docs/patient-folder.md), or make a synthetic patient with "
+                "`valvesim synth FOLDER`");
+  }
+  const config::Node root = config::parse_file(path.string(), patient_schema());
+  PatientFile out;
+  out.folder = folder;
+  const config::Node patient = root.section("patient");
+  out.id = patient.string("id");
+  out.valve_type = patient.string("valve_type");
+  out.unit = patient.string("unit");
+  out.leaflets = patient.string_list("leaflets");
+  const std::size_t expected = out.valve_type == "bav" ? 2 : 3;
+  if (out.leaflets.size() != expected) {
+    throw Error("a " + out.valve_type + " valve has " + std::to_string(expected) +
+                    " leaflets, the file names " + std::to_string(out.leaflets.size()),
+                patient.where("leaflets"),
+                "list one name per leaflet, or correct patient.valve_type");
+  }
+  std::set<std::string> structures{"root"};
+  for (const std::string& name : out.leaflets) {
+    if (!structures.insert("leaflet-" + name).second) {
+      throw Error("leaflet name '" + name + "' is given twice", patient.where("leaflets"),
+                  "give each leaflet its own name");
+    }
+  }
+  auto check_structure = [&](const std::string& s, const config::Node& node, const char* key) {
+    if (structures.count(s) == 0) {
+      std::string valid;
+      for (const std::string& v : structures) valid += (valid.empty() ? "" : ", ") + v;
+      throw Error("unknown structure '" + s + "'", node.where(key), "use one of: " + valid);
+    }
+  };
+  for (const config::Node& c : root.list("pointcloud")) {
+    PointCloudInput input;
+    input.file = folder / c.string("file");
+    if (!std::filesystem::exists(input.file)) {
+      throw Error("the point-cloud file " + input.file.string() + " does not exist",
+                  c.where("file"), "check the path (relative to the patient folder)");
+    }
+    if (c.has("structure")) {
+      check_structure(c.string("structure"), c, "structure");
+      input.structure = c.string("structure");
+    }
+    std::set<long> seen;
+    for (const config::Node& l : c.list("labels")) {
+      check_structure(l.string("structure"), l, "structure");
+      if (!seen.insert(l.integer("value")).second) {
+        throw Error("label value " + std::to_string(l.integer("value")) + " is given twice",
+                    l.where("value"), "give each label value once");
+      }
+      input.labels.emplace_back(static_cast<int>(l.integer("value")), l.string("structure"));
+    }
+    if (!input.structure && input.labels.empty()) {
+      throw Error("the cloud has neither `structure` nor `labels`", c.where(),
+                  "name the structure of a single-structure file, or list its labels");
+    }
+    if (input.structure && !input.labels.empty()) {
+      throw Error("the cloud has both `structure` and `labels`", c.where(), "keep one of them");
+    }
+    out.clouds.push_back(std::move(input));
+  }
+  if (root.has("landmarks")) {
+    out.landmarks = folder / root.string("landmarks");
+    if (!std::filesystem::exists(*out.landmarks)) {
+      throw Error("the landmarks file does not exist", root.where("landmarks"), "check the path");
+    }
+  }
+  return out;
+}
+
+}  // namespace valvesim::preprocess

@@ -1,0 +1,99 @@
+// patient.yaml and the synthetic-patient folder: what synth writes, preprocess reads.
+#include "preprocess/patient_file.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <fstream>
+
+#include "common/core/error.hpp"
+#include "common/mesh/surface_mesh.hpp"
+#include "preprocess/io/point_cloud_file.hpp"
+#include "preprocess/synth/synth_spec.hpp"
+#include "preprocess/synth/synthetic_patient.hpp"
+
+namespace valvesim::preprocess {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("valvesim-pf-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+TEST(SyntheticPatient, FolderIsCompleteAndReadable) {
+  const fs::path folder = scratch("bav");
+  const synth::SynthSpec spec =
+      synth::parse_synth_spec("type: bav\nseed: 4\ncloud: {format: csv}\n", "spec.yaml");
+  const auto summary = synth::write_synthetic_patient(folder, spec, false);
+  EXPECT_FALSE(fs::exists(fs::path(folder.string() + ".tmp-" + std::to_string(::getpid()))));
+  const PatientFile patient = read_patient_file(folder);
+  EXPECT_EQ(patient.id, "synthetic-bav-4");
+  EXPECT_EQ(patient.valve_type, "bav");
+  EXPECT_EQ(patient.unit, "mm");
+  ASSERT_EQ(patient.leaflets.size(), 2u);
+  ASSERT_EQ(patient.clouds.size(), 1u);
+  const LabelledPointCloud cloud = read_point_cloud(patient.clouds[0].file);
+  EXPECT_EQ(cloud.size(), summary.points);
+  ASSERT_EQ(patient.clouds[0].labels.size(), 3u);
+  EXPECT_EQ(patient.clouds[0].labels[2].second, "leaflet-RL");
+  for (const char* f : {"truth/truth.yaml", "truth/landmarks.mrk.json", "truth/synth.yaml",
+                        "truth/cloud.vtu", "view.pvd"}) {
+    EXPECT_TRUE(fs::exists(folder / f)) << f;
+  }
+  const mesh::SurfaceMesh root = mesh::read_surface((folder / "truth/root.vtp").string());
+  const mesh::SurfaceMesh leaflets = mesh::read_surface((folder / "truth/leaflets.vtp").string());
+  EXPECT_GT(root.num_triangles(), 10000u);
+  EXPECT_NEAR(mesh::surface_area(leaflets) / (summary.leaflets[0].area + summary.leaflets[1].area),
+              1.0, 2e-3);
+  // An existing folder is not replaced without being asked to.
+  EXPECT_THROW(synth::write_synthetic_patient(folder, spec, false), Error);
+  EXPECT_NO_THROW(synth::write_synthetic_patient(folder, spec, true));
+}
+
+TEST(SynthSpec, OverridesAndErrors) {
+  const synth::SynthSpec spec =
+      synth::parse_synth_spec("type: tav\nroot: {annulus_diameter: 23 mm}\n", "spec.yaml",
+                              {{"type", "bhv"}, {"seed", "9"}});
+  EXPECT_EQ(spec.anatomy.type, synth::ValveType::bhv);
+  EXPECT_EQ(spec.cloud.seed, 9u);
+  EXPECT_EQ(spec.id, "synthetic-bhv-9");
+  EXPECT_NEAR(spec.anatomy.root.annulus_radius, 11.5, 1e-12);
+  try {
+    synth::parse_synth_spec("root:\n  anulus_diameter: 23 mm\n", "spec.yaml");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("annulus_diameter"), std::string::npos);
+    EXPECT_EQ(e.where().line, 2);
+  }
+  EXPECT_THROW(synth::parse_synth_spec("leaflets: {bav: {commissural_angle: 100 deg}}\n", "s"),
+               Error);
+}
+
+TEST(PatientFile, LeafletCountMustMatchTheValveType) {
+  const fs::path folder = scratch("count");
+  fs::create_directories(folder);
+  std::ofstream(folder / "c.csv") << "1,2,3,0\n";
+  std::ofstream(folder / "patient.yaml")
+      << "patient: {id: p, valve_type: bav, leaflets: [A, B, C]}\n"
+         "pointcloud:\n  - {file: c.csv, structure: root}\n";
+  try {
+    read_patient_file(folder);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("2 leaflets"), std::string::npos);
+  }
+  std::ofstream(folder / "patient.yaml")
+      << "patient: {id: p, valve_type: bav, leaflets: [A, B]}\n"
+         "pointcloud:\n  - {file: c.csv, structure: leaflet-C}\n";
+  EXPECT_THROW(read_patient_file(folder), Error);
+  std::ofstream(folder / "patient.yaml")
+      << "patient: {id: p, valve_type: bav, leaflets: [A, B]}\n"
+         "pointcloud:\n  - {file: missing.csv, structure: root}\n";
+  EXPECT_THROW(read_patient_file(folder), Error);
+}
+
+}  // namespace
+}  // namespace valvesim::preprocess

@@ -1,0 +1,95 @@
+// Labelled point-cloud files: PLY (through CGAL) and CSV round trips and bad input.
+#include "preprocess/io/point_cloud_file.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "common/core/error.hpp"
+
+namespace valvesim::preprocess {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("valvesim-pcf-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+LabelledPointCloud sample() {
+  LabelledPointCloud c;
+  c.points.resize(3, 4);
+  c.points << 1.25, -3.5, 1e-3, 123.456789012, 0.0, 2.0, -7.75, 1.0 / 3.0, 5.0, 6.0, 7.0, -8.0;
+  c.labels = {0, 1, 3, 2};
+  return c;
+}
+
+void expect_same(const LabelledPointCloud& a, const LabelledPointCloud& b) {
+  ASSERT_EQ(a.size(), b.size());
+  // Written with 10 significant digits: relative error below 5e-10.
+  for (Eigen::Index i = 0; i < a.points.size(); ++i) {
+    EXPECT_LE(std::abs(a.points.data()[i] - b.points.data()[i]),
+              5e-10 * std::max(1e-3, std::abs(a.points.data()[i])));
+  }
+  EXPECT_EQ(a.labels, b.labels);
+}
+
+TEST(PointCloudFile, PlyRoundTrip) {
+  const fs::path path = scratch("cloud.ply");
+  write_point_cloud(path, sample(), "a comment");
+  expect_same(read_point_cloud(path), sample());
+  std::ifstream in(path);
+  std::string first;
+  std::getline(in, first);
+  EXPECT_EQ(first, "ply");
+}
+
+TEST(PointCloudFile, CsvRoundTrip) {
+  const fs::path path = scratch("cloud.csv");
+  write_point_cloud(path, sample());
+  expect_same(read_point_cloud(path), sample());
+}
+
+TEST(PointCloudFile, CsvWithoutLabelsReadsPoints) {
+  const fs::path path = scratch("plain.csv");
+  std::ofstream(path) << "1 2 3\n4,5,6\n";
+  const LabelledPointCloud c = read_point_cloud(path);
+  EXPECT_EQ(c.size(), 2u);
+  EXPECT_TRUE(c.labels.empty());
+}
+
+TEST(PointCloudFile, BadInputNamesFileAndLine) {
+  const fs::path path = scratch("bad.csv");
+  std::ofstream(path) << "x,y,z,label\n1,2,3,0\n1,2\n";
+  try {
+    read_point_cloud(path);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where().line, 3);
+    EXPECT_NE(std::string(e.what()).find("bad.csv"), std::string::npos);
+  }
+  const fs::path nan = scratch("nan.csv");
+  std::ofstream(nan) << "x,y,z,label\n1,nan,3,0\n";
+  EXPECT_THROW(read_point_cloud(nan), Error);
+  const fs::path empty = scratch("empty.csv");
+  std::ofstream(empty) << "x,y,z,label\n";
+  EXPECT_THROW(read_point_cloud(empty), Error);
+  // A PLY file cut off in the middle of its vertices.
+  const fs::path ply = scratch("whole.ply");
+  write_point_cloud(ply, sample());
+  std::ifstream whole(ply);
+  std::string text((std::istreambuf_iterator<char>(whole)), std::istreambuf_iterator<char>());
+  const fs::path cut = scratch("cut.ply");
+  std::ofstream(cut) << text.substr(0, text.size() - 30);
+  EXPECT_THROW(read_point_cloud(cut), Error);
+  EXPECT_THROW(read_point_cloud(scratch("missing.ply")), Error);
+  EXPECT_THROW(write_point_cloud(scratch("cloud.xyzw"), sample()), Error);
+  LabelledPointCloud unlabelled = sample();
+  unlabelled.labels.pop_back();
+  EXPECT_THROW(write_point_cloud(scratch("x.ply"), unlabelled), Error);
+}
+
+}  // namespace
+}  // namespace valvesim::preprocess
