@@ -10,6 +10,7 @@
 #include "common/core/error.hpp"
 #include "common/core/log.hpp"
 #include "pipeline/case_command.hpp"
+#include "pipeline/preprocess_command.hpp"
 #include "pipeline/process.hpp"
 #include "pipeline/synth_command.hpp"
 #include "pipeline/verify_command.hpp"
@@ -96,6 +97,11 @@ int main(int argc, char** argv) {
   synth->add_flag("--print-defaults", synth_defaults,
                   "print every specification key with its default, unit and help");
 
+  auto* pre = app.add_subcommand(
+      "preprocess", "clean a patient's point clouds and find its valve frame and landmarks");
+  std::string patient_folder;
+  pre->add_option("PATIENT_DIR", patient_folder, "patient folder (with patient.yaml)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -126,6 +132,7 @@ int main(int argc, char** argv) {
       }
       return valvesim::run_case(case_file, parse_sets(sets), case_out);
     }
+    if (pre->parsed()) return valvesim::run_preprocess_command(patient_folder);
     if (synth->parsed()) {
       if (synth_defaults) {
         std::cout << valvesim::synth_spec_defaults();

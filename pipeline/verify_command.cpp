@@ -8,6 +8,7 @@
 #include "common/core/error.hpp"
 #include "common/io/atomic_file.hpp"
 #include "pipeline/process.hpp"
+#include "preprocess/verify/preprocess_verification.hpp"
 #include "solver/fluid/verify/fluid_verification.hpp"
 #include "solver/fluid/verify/ib_verification.hpp"
 #include "solver/fsi/verify/fsi_verification.hpp"
@@ -19,7 +20,9 @@ std::vector<SuiteInfo> verification_suites() {
   return {{"solid", solid::solid_verification_cases(), solid::run_solid_verification},
           {"fluid", fluid::fluid_verification_cases(), fluid::run_fluid_verification},
           {"ib", fluid::ib_verification_cases(), fluid::run_ib_verification},
-          {"fsi", fsi::fsi_verification_cases(), fsi::run_fsi_verification}};
+          {"fsi", fsi::fsi_verification_cases(), fsi::run_fsi_verification},
+          {"preprocess", preprocess::preprocess_verification_cases(),
+           preprocess::run_preprocess_verification}};
 }
 
 int run_verify(const std::string& suite, const VerifyOptions& options,

@@ -2,9 +2,13 @@
 # (`valvesim synth`), labelled point-cloud files and the patient.yaml reader. CGAL stays
 # PRIVATE (only io/point_cloud_file.cpp includes it).
 add_library(valvesim_preprocess
+  clean/point_cloud_cleaning.cpp
+  frame/valve_frame.cpp
   io/point_cloud_file.cpp
   patient_file.cpp
+  preprocess_stage.cpp
   synth/valve_anatomy.cpp
+  verify/preprocess_verification.cpp
   synth/synthetic_cloud.cpp
   synth/synth_spec.cpp
   synth/synthetic_patient.cpp)

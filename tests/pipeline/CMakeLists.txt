@@ -168,3 +168,16 @@ valvesim_cli_test(synth_misspelt_key
 valvesim_cli_test(synth_print_defaults
   EXPECT -DEXIT=0 "-DMATCH_1=\n#? *annulus_diameter: 0.025 +# real, m" "-DMATCH_2=commissural_angle"
   ARGS synth --print-defaults)
+
+# `valvesim preprocess` on the folder synth_writes_patient made: geometry/ with the frame
+# and landmarks; and a folder without patient.yaml is an error that says how to make one.
+set_tests_properties(pipeline.cli.synth_writes_patient PROPERTIES FIXTURES_SETUP synth_bav)
+valvesim_cli_test(preprocess_synthetic_patient
+  EXPECT -DEXIT=0 "-DMATCH_1=preprocess: leaflet-RL: spacing" "-DMATCH_2=annulus diameter 2[45]\\.[0-9]+ mm"
+         -DFILE=${work}/synth-bav/geometry/frame.yaml "-DFILE_MATCH_1=commissure-N-RL"
+         "-DFILE_MATCH_2=diameter: 2[45]\\."
+  ARGS preprocess ${work}/synth-bav)
+set_tests_properties(pipeline.cli.preprocess_synthetic_patient PROPERTIES FIXTURES_REQUIRED synth_bav)
+valvesim_cli_test(preprocess_without_patient_file
+  EXPECT -DEXIT=2 "-DMATCH_1=patient.yaml: the patient folder has no patient.yaml" "-DMATCH_2=valvesim synth"
+  ARGS preprocess ${work})

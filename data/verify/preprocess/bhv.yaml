@@ -1,0 +1,10 @@
+# Synthetic patient for `valvesim verify preprocess` (issue 6): noise sigma 0.3 mm, spacing
+# 0.5 mm, 2 % outliers, one missing patch, a random pose. The seed is set by the suite.
+type: bhv
+cloud:
+  spacing: 0.5 mm
+  noise_sigma: 0.3 mm
+  outlier_fraction: 0.02
+  missing_patches: 1
+  missing_patch_radius: 2.5 mm
+  pose: {mode: random, max_translation: 50 mm}

@@ -1,0 +1,22 @@
+#include "pipeline/preprocess_command.hpp"
+
+#include "common/core/error.hpp"
+#include "preprocess/patient_file.hpp"
+#include "preprocess/preprocess_stage.hpp"
+
+namespace valvesim {
+
+int run_preprocess_command(const std::string& folder) {
+  if (folder.empty()) {
+    throw Error("no patient folder given", {.field = "PATIENT_DIR"},
+                "run `valvesim preprocess PATIENT_DIR` (a folder with patient.yaml; "
+                "docs/patient-folder.md)");
+  }
+  const preprocess::PatientFile patient = preprocess::read_patient_file(folder);
+  const preprocess::PreprocessInput input = preprocess::load_patient_input(patient);
+  const preprocess::PreprocessResult result = preprocess::run_preprocess(input);
+  preprocess::write_geometry(folder, input, result);
+  return 0;
+}
+
+}  // namespace valvesim

@@ -1,0 +1,230 @@
+#include "preprocess/preprocess_stage.hpp"
+
+#include <unistd.h>
+
+#include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
+
+#include <fmt/format.h>
+
+#include <map>
+#include <set>
+
+#include "common/core/error.hpp"
+#include "common/core/log.hpp"
+#include "common/io/atomic_file.hpp"
+#include "preprocess/io/point_cloud_file.hpp"
+#include "valvesim/version.hpp"
+
+namespace valvesim::preprocess {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+YAML::Node vec(const Eigen::Vector3d& x) {
+  YAML::Node n(YAML::NodeType::Sequence);
+  for (int i = 0; i < 3; ++i) n.push_back(x[i]);
+  n.SetStyle(YAML::EmitterStyle::Flow);
+  return n;
+}
+
+}  // namespace
+
+PreprocessInput load_patient_input(const PatientFile& patient) {
+  PreprocessInput input;
+  input.id = patient.id;
+  input.valve_type = patient.valve_type;
+  input.leaflets = patient.leaflets;
+  std::vector<std::string> order{"root"};
+  for (const std::string& l : patient.leaflets) order.push_back("leaflet-" + l);
+  std::map<std::string, std::vector<Eigen::Vector3d>> gathered;
+  const double scale = patient.unit == "m" ? 1000.0 : 1.0;
+  for (const PointCloudInput& c : patient.clouds) {
+    const LabelledPointCloud cloud = read_point_cloud(c.file);
+    std::map<int, std::string> by_label(c.labels.begin(), c.labels.end());
+    if (!c.structure && cloud.labels.empty()) {
+      throw Error("has no label property or column, but patient.yaml lists labels for it",
+                  file_context(c.file),
+                  "add the labels to the file, or give `structure:` instead of `labels:`");
+    }
+    std::set<int> unknown;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      std::string structure;
+      if (c.structure) {
+        structure = *c.structure;
+      } else {
+        const auto it = by_label.find(cloud.labels[i]);
+        if (it == by_label.end()) {
+          unknown.insert(cloud.labels[i]);
+          continue;
+        }
+        structure = it->second;
+      }
+      gathered[structure].push_back(scale * cloud.points.col(static_cast<Eigen::Index>(i)));
+    }
+    if (!unknown.empty()) {
+      std::string values;
+      for (int v : unknown) values += (values.empty() ? "" : ", ") + std::to_string(v);
+      throw Error("holds label values that patient.yaml does not declare: " + values,
+                  file_context(c.file),
+                  "add them to the file's `labels:` in patient.yaml (or remove those points)");
+    }
+  }
+  for (const std::string& s : order) {
+    const auto it = gathered.find(s);
+    if (it == gathered.end() || it->second.empty()) {
+      throw Error("no points of structure '" + s + "' in the patient's clouds",
+                  file_context(patient.folder / "patient.yaml", "pointcloud"),
+                  "label the structure's points in a cloud and list the label in patient.yaml");
+    }
+    StructurePoints sp;
+    sp.structure = s;
+    sp.points.resize(3, static_cast<Eigen::Index>(it->second.size()));
+    for (std::size_t i = 0; i < it->second.size(); ++i) {
+      sp.points.col(static_cast<Eigen::Index>(i)) = it->second[i];
+    }
+    input.structures.push_back(std::move(sp));
+  }
+  // Scale check: an aortic root is 20-40 mm across.
+  const Eigen::Matrix3Xd& root = input.structures.front().points;
+  const double extent = (root.rowwise().maxCoeff() - root.rowwise().minCoeff()).maxCoeff();
+  if (extent < 2.0 || extent > 500.0) {
+    const bool metres = extent < 2.0;
+    throw Error("the root's points span " + std::to_string(extent) +
+                    " mm, but an aortic root is 20-40 mm across: the coordinates look like " +
+                    (metres ? "metres" : "micrometres or mm declared as metres"),
+                file_context(patient.folder / "patient.yaml", "patient.unit", patient.unit),
+                metres ? "set patient.unit: m (or convert the clouds to mm)"
+                       : "check patient.unit and the clouds' unit");
+  }
+  return input;
+}
+
+PreprocessResult run_preprocess(const PreprocessInput& input, const CleaningParameters& cleaning) {
+  PreprocessResult result;
+  for (const StructurePoints& s : input.structures) {
+    CleanedStructure c = clean_structure(s.structure, s.points, cleaning);
+    std::string steps;
+    for (const CleaningStep& step : c.steps) {
+      steps +=
+          fmt::format("{}{} {} -> {}", steps.empty() ? "" : ", ", step.name, step.in, step.out);
+    }
+    log::info("preprocess: {}: spacing {:.3f} mm; {}", s.structure, c.average_spacing, steps);
+    result.cleaned.push_back(std::move(c));
+  }
+  std::vector<LeafletPoints> leaflets;
+  for (std::size_t k = 0; k < input.leaflets.size(); ++k) {
+    leaflets.push_back({input.leaflets[k], result.cleaned[k + 1].points});
+  }
+  result.frame = find_valve_frame(result.cleaned[0].points, result.cleaned[0].normals, leaflets);
+  const ValveFrame& f = result.frame;
+  log::info(
+      "preprocess: annulus diameter {:.2f} mm, STJ diameter {:.2f} mm, {} commissures, {} "
+      "nadirs",
+      f.annulus_diameter, f.stj_diameter, f.commissures.size(), f.nadirs.size());
+  return result;
+}
+
+void write_geometry(const fs::path& folder, const PreprocessInput& input,
+                    const PreprocessResult& result) {
+  const fs::path target = folder / "geometry";
+  fs::path staging = target;
+  staging += ".tmp-" + std::to_string(::getpid());
+  std::error_code ec;
+  fs::remove_all(staging, ec);
+  try {
+    fs::create_directories(staging);
+    // The cleaned cloud, labelled like the input: root 0, leaflets 1..n.
+    LabelledPointCloud cloud;
+    std::size_t total = 0;
+    for (const CleanedStructure& c : result.cleaned)
+      total += static_cast<std::size_t>(c.points.cols());
+    cloud.points.resize(3, static_cast<Eigen::Index>(total));
+    Eigen::Index at = 0;
+    for (std::size_t s = 0; s < result.cleaned.size(); ++s) {
+      const auto& p = result.cleaned[s].points;
+      cloud.points.middleCols(at, p.cols()) = p;
+      at += p.cols();
+      cloud.labels.insert(cloud.labels.end(), static_cast<std::size_t>(p.cols()),
+                          static_cast<int>(s));
+    }
+    write_point_cloud(staging / "cleaned.ply", cloud,
+                      "valvesim preprocess " + input.id + " (mm); labels: root 0, leaflets 1..");
+
+    const ValveFrame& f = result.frame;
+    YAML::Emitter out;
+    out.SetDoublePrecision(10);
+    out << YAML::Comment("Valve frame and landmarks of " + input.id + ", found by valvesim " +
+                         kVersion + " (`valvesim preprocess`). Patient frame, mm.");
+    YAML::Node root;
+    root["id"] = input.id;
+    root["valve_type"] = input.valve_type;
+    root["unit"] = "mm";
+    root["axis"] = vec(f.axis);
+    root["x_axis"] = vec(f.x_axis);
+    root["annulus"]["centre"] = vec(f.annulus_centre);
+    root["annulus"]["normal"] = vec(f.annulus_normal);
+    root["annulus"]["diameter"] = f.annulus_diameter;
+    root["stj"]["centre"] = vec(f.stj_centre);
+    root["stj"]["diameter"] = f.stj_diameter;
+    for (const NamedPoint& c : f.commissures) root["landmarks"][c.name] = vec(c.position);
+    for (const NamedPoint& n : f.nadirs) root["landmarks"][n.name] = vec(n.position);
+    for (const CleanedStructure& c : result.cleaned) {
+      YAML::Node s;
+      s["structure"] = c.structure;
+      s["average_spacing"] = c.average_spacing;
+      for (const CleaningStep& step : c.steps) {
+        YAML::Node st;
+        st["step"] = step.name;
+        st["in"] = step.in;
+        st["out"] = step.out;
+        st.SetStyle(YAML::EmitterStyle::Flow);
+        s["steps"].push_back(st);
+      }
+      root["cleaning"].push_back(s);
+    }
+    out << root;
+    io::write_text_atomic(staging / "frame.yaml", std::string(out.c_str()) + "\n");
+
+    nlohmann::json points = nlohmann::json::array();
+    auto add = [&](const NamedPoint& p) {
+      points.push_back(
+          {{"label", p.name}, {"position", {p.position.x(), p.position.y(), p.position.z()}}});
+    };
+    for (const NamedPoint& c : f.commissures) add(c);
+    for (const NamedPoint& n : f.nadirs) add(n);
+    add({"annulus-centre", f.annulus_centre});
+    add({"stj-centre", f.stj_centre});
+    const nlohmann::json doc = {
+        {"@schema",
+         "https://raw.githubusercontent.com/slicer/slicer/master/Modules/Loadable/Markups/"
+         "Resources/Schema/markups-schema-v1.0.3.json#"},
+        {"markups",
+         {{{"type", "Fiducial"},
+           {"coordinateSystem", "LPS"},
+           {"coordinateUnits", "mm"},
+           {"controlPoints", points}}}}};
+    io::write_text_atomic(staging / "landmarks.mrk.json", doc.dump(2) + "\n");
+
+    if (fs::exists(target)) {
+      fs::path old = target;
+      old += ".old-" + std::to_string(::getpid());
+      fs::rename(target, old);
+      fs::rename(staging, target);
+      fs::remove_all(old);
+    } else {
+      fs::rename(staging, target);
+    }
+  } catch (const fs::filesystem_error& e) {
+    fs::remove_all(staging, ec);
+    throw Error(std::string("cannot write the geometry folder: ") + e.what(), file_context(target),
+                "check that the patient folder is writable");
+  } catch (...) {
+    fs::remove_all(staging, ec);
+    throw;
+  }
+  log::info("preprocess: wrote {}", target.string());
+}
+
+}  // namespace valvesim::preprocess

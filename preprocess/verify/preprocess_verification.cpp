@@ -1,0 +1,164 @@
+#include "preprocess/verify/preprocess_verification.hpp"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include "common/core/log.hpp"
+#include "preprocess/preprocess_stage.hpp"
+#include "preprocess/synth/synth_spec.hpp"
+#include "preprocess/synth/synthetic_cloud.hpp"
+#include "preprocess/synth/valve_anatomy.hpp"
+
+namespace valvesim::preprocess {
+
+namespace {
+
+// Issue 6, "Verification — valvesim verify preprocess": commissure and nadir landmarks
+// within 1.0 mm; annulus diameter within 2 %; the same for 5 random poses.
+constexpr const char* kSource = "issue 6: landmarks within 1.0 mm, annulus diameter within 2 %";
+constexpr double kLandmarkTolerance = 1.0;  // mm
+constexpr double kDiameterTolerance = 0.02;
+
+struct LandmarkErrors {
+  double axis_deg = 0.0;
+  double commissure = 0.0;  ///< largest distance of a true commissure to the nearest found one
+  double nadir = 0.0;
+  double annulus = 0.0;  ///< relative
+  double annulus_diameter = 0.0, annulus_truth = 0.0;
+  double stj_diameter = 0.0, stj_truth = 0.0;
+  long missing = 0;  ///< |found - true| landmarks of either kind
+};
+
+PreprocessInput input_from(const synth::ValveAnatomy& anatomy, const synth::SyntheticCloud& cloud,
+                           const std::string& id) {
+  PreprocessInput input;
+  input.id = id;
+  input.valve_type = synth::valve_type_name(anatomy.parameters().type);
+  for (int k = 0; k < anatomy.num_leaflets(); ++k)
+    input.leaflets.push_back(anatomy.leaflet_name(k));
+  std::vector<std::vector<Eigen::Vector3d>> by_label(cloud.label_names.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    by_label[static_cast<std::size_t>(cloud.labels[i])].push_back(
+        cloud.points.col(static_cast<Eigen::Index>(i)));
+  }
+  for (std::size_t s = 0; s < by_label.size(); ++s) {
+    StructurePoints sp;
+    sp.structure = cloud.label_names[s];
+    sp.points.resize(3, static_cast<Eigen::Index>(by_label[s].size()));
+    for (std::size_t i = 0; i < by_label[s].size(); ++i) {
+      sp.points.col(static_cast<Eigen::Index>(i)) = by_label[s][i];
+    }
+    input.structures.push_back(std::move(sp));
+  }
+  return input;
+}
+
+double worst_match(const std::vector<Eigen::Vector3d>& truth,
+                   const std::vector<NamedPoint>& found) {
+  double worst = 0.0;
+  for (const Eigen::Vector3d& t : truth) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const NamedPoint& f : found) nearest = std::min(nearest, (f.position - t).norm());
+    worst = std::max(worst, nearest);
+  }
+  return worst;
+}
+
+LandmarkErrors measure(const std::filesystem::path& spec_file, long seed) {
+  const synth::SynthSpec spec = synth::read_synth_spec(spec_file, {{"seed", std::to_string(seed)}});
+  const synth::ValveAnatomy anatomy(spec.anatomy);
+  const synth::SyntheticCloud cloud = synth::make_synthetic_cloud(anatomy, spec.cloud);
+  const PreprocessInput input = input_from(anatomy, cloud, spec.id);
+  const PreprocessResult result = run_preprocess(input);
+  const ValveFrame& f = result.frame;
+
+  std::vector<Eigen::Vector3d> commissures, nadirs;
+  Eigen::Vector3d stj = Eigen::Vector3d::Zero();
+  for (const synth::Landmark& l : anatomy.landmarks()) {
+    const Eigen::Vector3d x = cloud.pose.apply(l.position);
+    if (l.name.rfind("commissure-", 0) == 0) commissures.push_back(x);
+    if (l.name.rfind("nadir-", 0) == 0) nadirs.push_back(x);
+    if (l.name == "stj-centre") stj = x;
+  }
+  LandmarkErrors e;
+  const Eigen::Vector3d axis = cloud.pose.rotation.col(2);
+  e.axis_deg = std::acos(std::clamp(f.axis.dot(axis), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+  e.commissure = worst_match(commissures, f.commissures);
+  e.nadir = worst_match(nadirs, f.nadirs);
+  e.missing =
+      std::labs(static_cast<long>(commissures.size()) - static_cast<long>(f.commissures.size())) +
+      std::labs(static_cast<long>(nadirs.size()) - static_cast<long>(f.nadirs.size()));
+  e.annulus_truth = 2.0 * anatomy.annulus_radius();
+  e.annulus_diameter = f.annulus_diameter;
+  e.annulus = std::abs(f.annulus_diameter - e.annulus_truth) / e.annulus_truth;
+  e.stj_truth = 2.0 * anatomy.stj_radius();
+  e.stj_diameter = f.stj_diameter;
+  log::info(
+      "verify preprocess: {} seed {}: axis {:.3f} deg, commissures {:.3f} mm, nadirs {:.3f} "
+      "mm, annulus {:.3f} / {:.3f} mm, {} landmarks missing or extra, STJ centre off by {:.2f} mm",
+      spec_file.filename().string(), seed, e.axis_deg, e.commissure, e.nadir, e.annulus_diameter,
+      e.annulus_truth, e.missing, (f.stj_centre - stj).norm());
+  return e;
+}
+
+void add_records(std::vector<VerificationRecord>& out, const std::string& name,
+                 const std::string& what, const LandmarkErrors& e) {
+  out.push_back(at_most(name, what + "commissures: largest error [mm]", e.commissure,
+                        kLandmarkTolerance, kSource));
+  out.push_back(
+      at_most(name, what + "nadirs: largest error [mm]", e.nadir, kLandmarkTolerance, kSource));
+  out.push_back(make_record(name, what + "annulus diameter [mm]", e.annulus_diameter,
+                            e.annulus_truth, kDiameterTolerance, kSource));
+  out.push_back(at_most(name, what + "landmarks missing or extra", static_cast<double>(e.missing),
+                        0.0, "issue 6: every commissure and nadir found"));
+  out.push_back(informational(name, what + "flow axis error [deg]", e.axis_deg, 0.0, kSource));
+  out.push_back(informational(name, what + "STJ diameter [mm]", e.stj_diameter, e.stj_truth,
+                              "truth: 2 r_STJ"));
+}
+
+}  // namespace
+
+std::vector<std::string> preprocess_verification_cases() {
+  return {"landmarks-tav", "landmarks-bav", "landmarks-bhv", "landmarks-poses"};
+}
+
+std::vector<VerificationRecord> run_preprocess_verification(const VerifyOptions& options) {
+  const std::filesystem::path dir = std::filesystem::path(options.data_dir) / "preprocess";
+  std::vector<VerificationCase> cases;
+  for (const char* type : {"tav", "bav", "bhv"}) {
+    cases.emplace_back(std::string("landmarks-") + type, [dir, type] {
+      std::vector<VerificationRecord> out;
+      add_records(out, std::string("landmarks-") + type, "",
+                  measure(dir / (std::string(type) + ".yaml"), 1));
+      return out;
+    });
+  }
+  cases.emplace_back("landmarks-poses", [dir] {
+    // Five more random poses (and noise draws) per valve type: the worst of each measure.
+    std::vector<VerificationRecord> out;
+    for (const char* type : {"tav", "bav", "bhv"}) {
+      LandmarkErrors worst;
+      for (long seed = 2; seed <= 6; ++seed) {
+        const LandmarkErrors e = measure(dir / (std::string(type) + ".yaml"), seed);
+        worst.axis_deg = std::max(worst.axis_deg, e.axis_deg);
+        worst.commissure = std::max(worst.commissure, e.commissure);
+        worst.nadir = std::max(worst.nadir, e.nadir);
+        worst.missing = std::max(worst.missing, e.missing);
+        if (e.annulus >= worst.annulus) {
+          worst.annulus = e.annulus;
+          worst.annulus_diameter = e.annulus_diameter;
+          worst.annulus_truth = e.annulus_truth;
+        }
+        worst.stj_diameter = e.stj_diameter;
+        worst.stj_truth = e.stj_truth;
+      }
+      add_records(out, "landmarks-poses", std::string(type) + ", worst of 5 poses: ", worst);
+    }
+    return out;
+  });
+  return run_verification_cases("preprocess", cases, options);
+}
+
+}  // namespace valvesim::preprocess
