@@ -17,3 +17,8 @@ add_executable(valvesim_bench_fsi fsi_step_bench.cpp)
 valvesim_target_defaults(valvesim_bench_fsi)
 target_link_libraries(valvesim_bench_fsi PRIVATE valvesim_fsi valvesim_mesh PkgConfig::PETSC
                       MPI::MPI_CXX)
+
+add_executable(valvesim_bench_preprocess preprocess_bench.cpp)
+valvesim_target_defaults(valvesim_bench_preprocess)
+target_link_libraries(valvesim_bench_preprocess PRIVATE valvesim_preprocess valvesim_io
+                      CLI11::CLI11 nlohmann_json::nlohmann_json)

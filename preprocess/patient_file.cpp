@@ -103,10 +103,12 @@ PatientFile read_patient_file(const std::filesystem::path& folder) {
     out.clouds.push_back(std::move(input));
   }
   if (root.has("landmarks")) {
-    out.landmarks = folder / root.string("landmarks");
-    if (!std::filesystem::exists(*out.landmarks)) {
-      throw Error("the landmarks file does not exist", root.where("landmarks"), "check the path");
-    }
+    // Declared so that the format is settled; using the user's landmarks instead of the
+    // detected ones is not implemented yet, and silently ignoring them would mislead.
+    throw Error("user landmarks are not used by this version of valvesim yet",
+                root.where("landmarks"),
+                "remove the key: `valvesim preprocess` finds the commissures, nadirs and annulus "
+                "itself and writes them to geometry/landmarks.mrk.json for checking");
   }
   return out;
 }

@@ -12,7 +12,7 @@
 //       labels:                # label value -> structure (root, leaflet-<name>)
 //         - {value: 0, structure: root}
 //         - {value: 1, structure: leaflet-N}
-//   landmarks: landmarks.mrk.json   # optional: 3D Slicer markups overriding detection
+//   landmarks: landmarks.mrk.json   # reserved: user landmarks (not used yet: an error)
 //
 // A file holding one structure only names it with `structure:` instead of `labels:`.
 #include <filesystem>
@@ -25,7 +25,7 @@
 namespace valvesim::preprocess {
 
 struct PointCloudInput {
-  std::filesystem::path file;  ///< absolute (resolved against the patient folder)
+  std::filesystem::path file;  ///< the patient folder / the file as written
   std::optional<std::string> structure;
   std::vector<std::pair<int, std::string>> labels;
 };
@@ -37,7 +37,6 @@ struct PatientFile {
   std::string unit;  ///< "mm" or "m"
   std::vector<std::string> leaflets;
   std::vector<PointCloudInput> clouds;
-  std::optional<std::filesystem::path> landmarks;
 };
 
 const config::Schema& patient_schema();
@@ -45,7 +44,7 @@ const config::Schema& patient_schema();
 /// Reads PATIENT_DIR/patient.yaml. Errors name the file, line and key: unknown keys, a
 /// valve type whose leaflet count does not match (tav/bhv 3, bav 2), a structure that is
 /// neither `root` nor `leaflet-<one of the leaflets>`, a label value given twice, a cloud
-/// with neither `structure` nor `labels`, missing files.
+/// with neither `structure` nor `labels`, missing files, and (for now) a `landmarks` key.
 PatientFile read_patient_file(const std::filesystem::path& patient_folder);
 
 }  // namespace valvesim::preprocess

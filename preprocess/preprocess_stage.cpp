@@ -1,12 +1,11 @@
 #include "preprocess/preprocess_stage.hpp"
 
-#include <unistd.h>
-
 #include <yaml-cpp/yaml.h>
 #include <nlohmann/json.hpp>
 
 #include <fmt/format.h>
 
+#include <chrono>
 #include <map>
 #include <set>
 
@@ -29,10 +28,14 @@ YAML::Node vec(const Eigen::Vector3d& x) {
   return n;
 }
 
+PreprocessResult run_preprocess_steps(const PreprocessInput& input,
+                                      const CleaningParameters& cleaning);
+
 }  // namespace
 
 PreprocessInput load_patient_input(const PatientFile& patient) {
   PreprocessInput input;
+  input.source = (patient.folder / "patient.yaml").string();
   input.id = patient.id;
   input.valve_type = patient.valve_type;
   input.leaflets = patient.leaflets;
@@ -102,6 +105,19 @@ PreprocessInput load_patient_input(const PatientFile& patient) {
 }
 
 PreprocessResult run_preprocess(const PreprocessInput& input, const CleaningParameters& cleaning) {
+  try {
+    return run_preprocess_steps(input, cleaning);
+  } catch (const Error& e) {
+    if (input.source.empty() || !e.where().file.empty()) throw;
+    // Name the patient file: the structure (field) comes from its labels.
+    throw Error(e.problem(), file_context(input.source, e.where().field, e.where().value), e.fix());
+  }
+}
+
+namespace {
+
+PreprocessResult run_preprocess_steps(const PreprocessInput& input,
+                                      const CleaningParameters& cleaning) {
   PreprocessResult result;
   for (const StructurePoints& s : input.structures) {
     CleanedStructure c = clean_structure(s.structure, s.points, cleaning);
@@ -117,24 +133,27 @@ PreprocessResult run_preprocess(const PreprocessInput& input, const CleaningPara
   for (std::size_t k = 0; k < input.leaflets.size(); ++k) {
     leaflets.push_back({input.leaflets[k], result.cleaned[k + 1].points});
   }
+  const auto t0 = std::chrono::steady_clock::now();
   result.frame = find_valve_frame(result.cleaned[0].points, result.cleaned[0].normals, leaflets);
+  result.frame_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const ValveFrame& f = result.frame;
   log::info(
       "preprocess: annulus diameter {:.2f} mm, STJ diameter {:.2f} mm, {} commissures, {} "
-      "nadirs",
-      f.annulus_diameter, f.stj_diameter, f.commissures.size(), f.nadirs.size());
+      "nadirs ({:.2f} s)",
+      f.annulus_diameter, f.stj_diameter, f.commissures.size(), f.nadirs.size(),
+      result.frame_seconds);
   return result;
 }
 
+}  // namespace
+
 void write_geometry(const fs::path& folder, const PreprocessInput& input,
                     const PreprocessResult& result) {
-  const fs::path target = folder / "geometry";
-  fs::path staging = target;
-  staging += ".tmp-" + std::to_string(::getpid());
-  std::error_code ec;
-  fs::remove_all(staging, ec);
-  try {
-    fs::create_directories(staging);
+  io::StagedFolder staged(folder / "geometry");
+  const fs::path& staging = staged.staging();
+  const fs::path& target = staged.target();
+  {
     // The cleaned cloud, labelled like the input: root 0, leaflets 1..n.
     LabelledPointCloud cloud;
     std::size_t total = 0;
@@ -166,8 +185,11 @@ void write_geometry(const fs::path& folder, const PreprocessInput& input,
     root["annulus"]["centre"] = vec(f.annulus_centre);
     root["annulus"]["normal"] = vec(f.annulus_normal);
     root["annulus"]["diameter"] = f.annulus_diameter;
-    root["stj"]["centre"] = vec(f.stj_centre);
-    root["stj"]["diameter"] = f.stj_diameter;
+    root["stj"]["found"] = f.stj_found;
+    if (f.stj_found) {
+      root["stj"]["centre"] = vec(f.stj_centre);
+      root["stj"]["diameter"] = f.stj_diameter;
+    }
     for (const NamedPoint& c : f.commissures) root["landmarks"][c.name] = vec(c.position);
     for (const NamedPoint& n : f.nadirs) root["landmarks"][n.name] = vec(n.position);
     for (const CleanedStructure& c : result.cleaned) {
@@ -179,6 +201,7 @@ void write_geometry(const fs::path& folder, const PreprocessInput& input,
         st["step"] = step.name;
         st["in"] = step.in;
         st["out"] = step.out;
+        st["seconds"] = step.seconds;
         st.SetStyle(YAML::EmitterStyle::Flow);
         s["steps"].push_back(st);
       }
@@ -195,7 +218,7 @@ void write_geometry(const fs::path& folder, const PreprocessInput& input,
     for (const NamedPoint& c : f.commissures) add(c);
     for (const NamedPoint& n : f.nadirs) add(n);
     add({"annulus-centre", f.annulus_centre});
-    add({"stj-centre", f.stj_centre});
+    if (f.stj_found) add({"stj-centre", f.stj_centre});
     const nlohmann::json doc = {
         {"@schema",
          "https://raw.githubusercontent.com/slicer/slicer/master/Modules/Loadable/Markups/"
@@ -206,24 +229,8 @@ void write_geometry(const fs::path& folder, const PreprocessInput& input,
            {"coordinateUnits", "mm"},
            {"controlPoints", points}}}}};
     io::write_text_atomic(staging / "landmarks.mrk.json", doc.dump(2) + "\n");
-
-    if (fs::exists(target)) {
-      fs::path old = target;
-      old += ".old-" + std::to_string(::getpid());
-      fs::rename(target, old);
-      fs::rename(staging, target);
-      fs::remove_all(old);
-    } else {
-      fs::rename(staging, target);
-    }
-  } catch (const fs::filesystem_error& e) {
-    fs::remove_all(staging, ec);
-    throw Error(std::string("cannot write the geometry folder: ") + e.what(), file_context(target),
-                "check that the patient folder is writable");
-  } catch (...) {
-    fs::remove_all(staging, ec);
-    throw;
   }
+  staged.commit();
   log::info("preprocess: wrote {}", target.string());
 }
 

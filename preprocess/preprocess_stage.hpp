@@ -19,6 +19,7 @@ struct StructurePoints {
 };
 
 struct PreprocessInput {
+  std::string source;  ///< the patient file, for messages ("" when built in memory)
   std::string id;
   std::string valve_type;
   std::vector<std::string> leaflets;
@@ -28,6 +29,7 @@ struct PreprocessInput {
 struct PreprocessResult {
   std::vector<CleanedStructure> cleaned;  ///< same order as the input structures
   ValveFrame frame;
+  double frame_seconds = 0.0;  ///< wall time of find_valve_frame
 };
 
 /// Reads the clouds of a patient file into structures, in mm. Errors name the file: label
@@ -35,7 +37,7 @@ struct PreprocessResult {
 /// whose size says metres while mm is declared (or the reverse).
 PreprocessInput load_patient_input(const PatientFile& patient);
 
-/// Cleans every structure and finds the frame.
+/// Cleans every structure and finds the frame. Errors name input.source and the structure.
 PreprocessResult run_preprocess(const PreprocessInput& input,
                                 const CleaningParameters& cleaning = {});
 

@@ -113,4 +113,62 @@ void write_text_atomic(const std::filesystem::path& path, const std::string& con
   file.commit();
 }
 
+namespace {
+
+std::filesystem::path normal_folder(const std::filesystem::path& p) {
+  std::filesystem::path out = p.lexically_normal();
+  if (!out.has_filename() && out.has_parent_path()) out = out.parent_path();
+  return out;
+}
+
+}  // namespace
+
+StagedFolder::StagedFolder(const std::filesystem::path& target) : target_(normal_folder(target)) {
+  if (target_.empty() || target_.filename() == "." || target_.filename() == "..") {
+    throw Error("'" + target.string() + "' does not name a folder to write", file_context(target),
+                "give the folder's name, e.g. patients/p1");
+  }
+  staging_ = target_;
+  staging_ += ".tmp-" + std::to_string(static_cast<long long>(::getpid()));
+  std::error_code ec;
+  std::filesystem::remove_all(staging_, ec);
+  std::filesystem::create_directories(staging_, ec);
+  if (ec || !std::filesystem::is_directory(staging_)) {
+    throw Error("cannot create the folder '" + staging_.string() +
+                    "': " + (ec ? ec.message() : std::string(std::strerror(ENOTDIR))),
+                file_context(target_), kSpaceFix);
+  }
+}
+
+StagedFolder::~StagedFolder() {
+  if (committed_) return;
+  std::error_code ec;
+  std::filesystem::remove_all(staging_, ec);
+}
+
+void StagedFolder::commit() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path old;
+  if (fs::exists(target_)) {
+    old = target_;
+    old += ".old-" + std::to_string(static_cast<long long>(::getpid()));
+    fs::remove_all(old, ec);
+    fs::rename(target_, old, ec);
+    if (ec) {
+      throw Error("cannot move the existing folder aside: " + ec.message(), file_context(target_),
+                  "check the permissions of the folder and its parent");
+    }
+  }
+  fs::rename(staging_, target_, ec);
+  if (ec) {
+    const std::string why = ec.message();
+    if (!old.empty()) fs::rename(old, target_, ec);  // put the old folder back
+    throw Error("cannot put the new folder in place: " + why, file_context(target_),
+                "check the permissions of the parent folder; the previous contents are unchanged");
+  }
+  committed_ = true;
+  if (!old.empty()) fs::remove_all(old, ec);  // the new folder is in place either way
+}
+
 }  // namespace valvesim::io

@@ -57,4 +57,27 @@ void create_parent_folder(const std::filesystem::path& path);
 
 void write_text_atomic(const std::filesystem::path& path, const std::string& content);
 
+/// A folder written as a whole: files go into staging() ("<target>.tmp-<pid>", created
+/// empty), and commit() puts it in place of the target. An existing target is moved aside
+/// first and put back if the final rename fails, so the target is always either the old
+/// complete folder or the new one. Uncommitted staging folders are removed. `target` may
+/// end in a slash.
+class StagedFolder {
+ public:
+  /// @throws valvesim::Error naming the folder when the staging folder cannot be created.
+  explicit StagedFolder(const std::filesystem::path& target);
+  ~StagedFolder();
+  StagedFolder(const StagedFolder&) = delete;
+  StagedFolder& operator=(const StagedFolder&) = delete;
+
+  const std::filesystem::path& target() const { return target_; }
+  const std::filesystem::path& staging() const { return staging_; }
+  /// @throws valvesim::Error naming the folder and the OS reason; the old target stays.
+  void commit();
+
+ private:
+  std::filesystem::path target_, staging_;
+  bool committed_ = false;
+};
+
 }  // namespace valvesim::io

@@ -9,6 +9,7 @@
 #include <CGAL/property_map.h>
 #include <CGAL/remove_outliers.h>
 
+#include <chrono>
 #include <tuple>
 
 #include "common/core/error.hpp"
@@ -36,7 +37,19 @@ void require(const std::string& structure, const std::string& step, std::size_t 
               "noise; a leaflet at 0.5 mm spacing has 1000-1600 points");
 }
 
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 }  // namespace
+
+double average_spacing(const Eigen::Matrix3Xd& points, int k) {
+  std::vector<Point> p;
+  p.reserve(static_cast<std::size_t>(points.cols()));
+  for (Eigen::Index i = 0; i < points.cols(); ++i)
+    p.emplace_back(points(0, i), points(1, i), points(2, i));
+  return CGAL::compute_average_spacing<CGAL::Sequential_tag>(p, static_cast<unsigned>(k));
+}
 
 CleanedStructure clean_structure(const std::string& structure, const Eigen::Matrix3Xd& points,
                                  const CleaningParameters& p, std::size_t minimum_points) {
@@ -52,6 +65,7 @@ CleanedStructure clean_structure(const std::string& structure, const Eigen::Matr
 
   // Two passes: outliers inflate the first spacing estimate (a few per cent of points
   // tens of mm away), so the second pass, with the spacing of what is left, is the strict one.
+  auto t0 = std::chrono::steady_clock::now();
   out.average_spacing = CGAL::compute_average_spacing<CGAL::Sequential_tag>(
       items, static_cast<unsigned>(p.outlier_neighbours), pmap);
   {
@@ -66,21 +80,24 @@ CleanedStructure clean_structure(const std::string& structure, const Eigen::Matr
       spacing = CGAL::compute_average_spacing<CGAL::Sequential_tag>(
           items, static_cast<unsigned>(p.outlier_neighbours), pmap);
     }
-    out.steps.push_back({"outlier removal", in, items.size()});
+    out.steps.push_back({"outlier removal", in, items.size(), seconds_since(t0)});
   }
   if (p.smooth) {
+    t0 = std::chrono::steady_clock::now();
     CGAL::jet_smooth_point_set<CGAL::Sequential_tag>(
         items, static_cast<unsigned>(p.smoothing_neighbours), pmap);
-    out.steps.push_back({"jet smoothing", items.size(), items.size()});
+    out.steps.push_back({"jet smoothing", items.size(), items.size(), seconds_since(t0)});
   }
   if (p.simplify_cell > 0.0) {
+    t0 = std::chrono::steady_clock::now();
     const std::size_t in = items.size();
     auto first_removed = CGAL::grid_simplify_point_set(items, p.simplify_cell, pmap);
     items.erase(first_removed, items.end());
-    out.steps.push_back({"grid simplification", in, items.size()});
+    out.steps.push_back({"grid simplification", in, items.size(), seconds_since(t0)});
     require(structure, "grid simplification", items.size(), minimum_points);
   }
   {
+    t0 = std::chrono::steady_clock::now();
     const std::size_t in = items.size();
     const auto maps = CGAL::parameters::point_map(PointMap()).normal_map(NormalMap());
     CGAL::jet_estimate_normals<CGAL::Sequential_tag>(
@@ -88,7 +105,7 @@ CleanedStructure clean_structure(const std::string& structure, const Eigen::Matr
     auto unoriented =
         CGAL::mst_orient_normals(items, static_cast<unsigned>(p.normal_neighbours), maps);
     items.erase(unoriented, items.end());
-    out.steps.push_back({"normals", in, items.size()});
+    out.steps.push_back({"normals", in, items.size(), seconds_since(t0)});
     require(structure, "normal orientation", items.size(), minimum_points);
   }
   out.points.resize(3, static_cast<Eigen::Index>(items.size()));

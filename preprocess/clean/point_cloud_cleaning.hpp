@@ -10,10 +10,10 @@
 //     with the spacing of the points the first kept;
 //  2. denoising: jet smoothing (each point projected on the quadric fitted to its k
 //     neighbours; Cazals & Pouget 2005, CGAL::jet_smooth_point_set);
-//  3. normals: jet estimate, oriented along a minimum spanning tree
+//  3. optional simplification on a grid of cell `simplify_cell` (CGAL::grid_simplify_point_set);
+//  4. normals: jet estimate, oriented along a minimum spanning tree
 //     (CGAL::jet_estimate_normals, CGAL::mst_orient_normals); points whose normal cannot be
-//     oriented are dropped;
-//  4. optional simplification on a grid of cell `simplify_cell` (CGAL::grid_simplify_point_set).
+//     oriented are dropped.
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
@@ -33,6 +33,7 @@ struct CleaningParameters {
 struct CleaningStep {
   std::string name;
   std::size_t in = 0, out = 0;
+  double seconds = 0.0;  ///< wall time of the step
 };
 
 struct CleanedStructure {
@@ -43,6 +44,11 @@ struct CleanedStructure {
   double average_spacing = 0.0;            ///< of the input, before cleaning
   std::vector<CleaningStep> steps;
 };
+
+/// CGAL's average distance of each point to its k nearest neighbours, averaged (one k-d
+/// tree build and one k-nearest-neighbour query per point: the elementary operation of the
+/// cleaning steps, used as the preprocess benchmark's baseline).
+double average_spacing(const Eigen::Matrix3Xd& points, int k);
 
 /// Cleans `points` (one structure). Throws Error naming `structure` when fewer than
 /// `minimum_points` remain at any step.

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <unordered_map>
@@ -365,6 +366,12 @@ ValveFrame find_valve_frame(const Eigen::Matrix3Xd& root, const Eigen::Matrix3Xd
   for (const auto& c : centres) spread = std::max(spread, std::abs((c - mean).dot(axis)));
   if (spread > 5.0) axis = along.dot(axis) >= 0 ? along : Eigen::Vector3d(-along);
 
+  if (leaflets.size() < 2) {
+    throw frame_error(
+        "leaflets",
+        "a valve frame needs at least two leaflets, got " + std::to_string(leaflets.size()),
+        "label each leaflet's points (patient.yaml lists the leaflets)");
+  }
   // 2. Orientation from the leaflets' height distribution.
   std::vector<double> heights;
   for (const LeafletPoints& l : leaflets) {
@@ -428,6 +435,10 @@ ValveFrame find_valve_frame(const Eigen::Matrix3Xd& root, const Eigen::Matrix3Xd
   }
   std::sort(leaves.begin(), leaves.end(),
             [](const Leaf& a, const Leaf& b) { return wrap(a.centre) < wrap(b.centre); });
+  // Start with the first leaflet given, so the frame does not depend on the pose.
+  const auto first = std::find_if(leaves.begin(), leaves.end(),
+                                  [&](const Leaf& l) { return l.name == leaflets.front().name; });
+  std::rotate(leaves.begin(), first, leaves.end());
 
   std::vector<NamedPoint> nadirs;
   for (const Leaf& leaf : leaves) {
@@ -547,14 +558,16 @@ ValveFrame find_valve_frame(const Eigen::Matrix3Xd& root, const Eigen::Matrix3Xd
       rhs(row) = zb[i];
     }
     const Eigen::VectorXd c = joint.colPivHouseholderQr().solve(rhs);
-    double theta = ref + (lb->c0 - la->c0) / (la->c1 - lb->c1);
+    const auto clamped = [&](double t) {
+      return std::clamp(t, end - 10.0 * kDeg, start + 10.0 * kDeg);
+    };
+    double theta = clamped(ref + (lb->c0 - la->c0) / (la->c1 - lb->c1));
     double height = la->c0 + la->c1 * (theta - ref);
     if (c(1) - c(3) > 0.0 && c(4) >= 0.0) {
-      theta = ref + (c(2) - c(0)) / (c(1) - c(3));
-      const double d = std::clamp(theta, end - 10.0 * kDeg, start + 10.0 * kDeg) - ref;
+      theta = clamped(ref + (c(2) - c(0)) / (c(1) - c(3)));
+      const double d = theta - ref;
       height = c(0) + c(1) * d + c(4) * d * d;
     }
-    theta = std::clamp(theta, end - 10.0 * kDeg, start + 10.0 * kDeg);
     log::debug(
         "valve frame: commissure {}-{}: fits z = {:.3f} + {:.3f} dtheta ({} samples), {:.3f} + "
         "{:.3f} dtheta ({} samples) about {:.2f} deg; meet at {:.2f} deg, height {:.3f}",
@@ -627,8 +640,9 @@ ValveFrame find_valve_frame(const Eigen::Matrix3Xd& root, const Eigen::Matrix3Xd
       worst_height = s.height;
     }
   }
-  frame.stj_centre = frame.annulus_centre;
-  frame.stj_diameter = frame.annulus_diameter;
+  frame.stj_found = false;
+  frame.stj_centre = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  frame.stj_diameter = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t i = 0; i < above.size(); ++i) {
     const Slice& s = above[i];
     if (s.height <= worst_height) continue;
@@ -638,19 +652,27 @@ ValveFrame find_valve_frame(const Eigen::Matrix3Xd& root, const Eigen::Matrix3Xd
     frame.stj_centre = centred.origin + s.circle.centre.x() * centred.ex +
                        s.circle.centre.y() * centred.ey + s.height * centred.ez;
     frame.stj_diameter = 2.0 * s.circle.radius;
+    frame.stj_found = true;
     break;
+  }
+  if (!frame.stj_found) {
+    log::warn(
+        "valve frame: no round slice of the root above the sinuses: the sinotubular "
+        "junction is not found (does the root's cloud reach the ascending aorta?)");
   }
 
   // Attachment lines in frame angles and heights.
   const Eigen::Vector3d y_axis = normal.cross(frame.x_axis);
-  for (const Leaf& leaf : leaves) {
+  for (const LeafletPoints& given : leaflets) {
+    const Leaf& leaf = *std::find_if(leaves.begin(), leaves.end(),
+                                     [&](const Leaf& l) { return l.name == given.name; });
     std::vector<AttachmentSample> samples;
     for (const auto& s : leaf.line) {
       const Eigen::Vector3d x = basis.global(s.theta, s.radius, s.height) - frame.annulus_centre;
       const Eigen::Vector3d l(x.dot(frame.x_axis), x.dot(y_axis), x.dot(normal));
       samples.push_back({std::atan2(l.y(), l.x()), l.z(), l.head<2>().norm()});
     }
-    frame.attachment.push_back(std::move(samples));
+    frame.attachment.push_back({leaf.name, std::move(samples)});
   }
   return frame;
 }

@@ -11,21 +11,27 @@
 //  2. Orientation (ventricle -> aorta): a closed leaflet's points gather low (belly,
 //     nadirs) with the commissures as thin tips on top, so their mean height lies below the
 //     middle of their height range; the axis is turned so that it does.
-//  3. Attachment lines: per leaflet, in 2-degree bins about the axis, the leaflet points
-//     within 0.6 mm of the bin's outermost one (where the leaflet meets the wall): their
-//     median height and radius.
-//  4. Nadirs: the minima of each attachment line deeper than 2 mm below the maxima on either
-//     side, refined by a parabola over +-12 degrees.
-//  5. Commissures: where two neighbouring leaflets' attachment lines meet: a line fitted to
-//     each over the last 20 degrees of its bins toward the other leaflet (a missing patch at
-//     the tip does not matter), intersected in (angle, height); the radius from the same
-//     fits.
+//  3. Attachment lines, every 2 degrees about the axis: in a window of +-3 degrees, a plane
+//     z = a + b (r - r_ref) + c (theta - theta_c) fitted to the leaflet points within 2 mm
+//     of the outermost ones, evaluated at the wall radius (a line r(z) through the window's
+//     root points). Windows are dropped where the leaflet does not come within 1 mm of the
+//     wall, where the near-wall points crowd to one side or are under half the usual count,
+//     and where under half the usual number of points lie within 2 mm (a gap's edge).
+//  4. Nadirs: the minima of each attachment line with a topographic prominence of 3 mm or
+//     more, refined by a parabola over +-12 degrees.
+//  5. Commissures: where two neighbouring leaflets' attachment lines meet: both fitted over
+//     their 25 degrees next to it by parabolas with one shared curvature (convex into the
+//     tip; the difference is a line, so they meet once), which bridges a missing patch at
+//     the tip; the radius from straight-line fits of the wall radius.
 //  6. Annulus: the plane through the nadirs (least squares; perpendicular to the axis through
 //     their mean when there are two); its centre and diameter from a circle fitted to the
 //     root points within 0.75 mm of the plane.
-//  7. Sinotubular junction: the lowest 1 mm slice above the widest sinus slice where the
-//     root is round again (binned radii within 0.5 mm of each other); its centre and
-//     diameter from the slice's circle fit.
+//  7. Sinotubular junction: the lowest 1 mm slice above the most lobed one where the root is
+//     round again (binned radii within 0.5 mm of each other); its centre and diameter from
+//     the slice's circle fit. Not found (stj_found false, NaN values, a warning) when the
+//     root's cloud has no such slice.
+// Leaflets are taken in increasing angle starting with the first one given, so the frame's
+// x axis (toward the first commissure) does not depend on the pose.
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -54,18 +60,24 @@ struct ValveFrame {
   Eigen::Vector3d annulus_normal;  ///< unit, along the axis
   double annulus_diameter = 0.0;
   Eigen::Vector3d x_axis;  ///< unit, in the annulus plane toward the first commissure
-  Eigen::Vector3d stj_centre;
-  double stj_diameter = 0.0;
+  bool stj_found = false;
+  Eigen::Vector3d stj_centre;           ///< NaN when not found
+  double stj_diameter = 0.0;            ///< NaN when not found
   std::vector<NamedPoint> commissures;  ///< "commissure-A-B", leaflets in increasing angle
   std::vector<NamedPoint> nadirs;       ///< "nadir-<leaflet>[-1|-2]"
-  std::vector<std::vector<AttachmentSample>> attachment;  ///< per leaflet (frame angles)
+  struct Attachment {
+    std::string leaflet;
+    std::vector<AttachmentSample> samples;  ///< frame angles and heights
+  };
+  std::vector<Attachment> attachment;  ///< per leaflet, in the order given
 
   /// Patient coordinates -> valve frame (origin annulus centre, z = annulus normal).
   Eigen::Vector3d to_frame(const Eigen::Vector3d& x) const;
 };
 
-/// Finds the frame. Throws Error when the root or a leaflet is too small to tell, or when
-/// two neighbouring leaflets' attachment lines cannot be told apart.
+/// Finds the frame. Throws Error (naming the structure) when there are fewer than two
+/// leaflets, when the root or a leaflet is too small to tell, or when two neighbouring
+/// leaflets' attachment lines do not meet.
 ValveFrame find_valve_frame(const Eigen::Matrix3Xd& root_points,
                             const Eigen::Matrix3Xd& root_normals,
                             const std::vector<LeafletPoints>& leaflets);

@@ -5,9 +5,11 @@
 #include <CGAL/Point_set_3/IO.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -78,30 +80,75 @@ LabelledPointCloud read_csv(const std::filesystem::path& path) {
   int line_number = 0;
   std::vector<Eigen::Vector3d> points;
   std::vector<int> labels;
-  bool has_label = false;
+  // Columns: from a header (the first line that is not blank or a comment and does not
+  // start with a number), by name; without one, x, y, z[, label] by position.
+  std::array<int, 4> column{0, 1, 2, 3};  // x, y, z, label (-1: none)
+  bool first = true;
+  int columns = -1;
   while (std::getline(in, line)) {
     ++line_number;
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
+    const auto begin = line.find_first_not_of(" \t");
+    if (begin == std::string::npos || line[begin] == '#') continue;
     std::replace(line.begin(), line.end(), ',', ' ');
-    if (line_number == 1 && std::isalpha(static_cast<unsigned char>(line[0]))) {
-      has_label = line.find("label") != std::string::npos;
-      continue;
-    }
     std::istringstream fields(line);
-    Eigen::Vector3d x;
-    if (!(fields >> x[0] >> x[1] >> x[2])) {
-      throw Error("expects three coordinates" + std::string(has_label ? " and a label" : ""),
+    std::vector<std::string> words;
+    for (std::string w; fields >> w;) words.push_back(w);
+    if (first) {
+      first = false;
+      const char c = line[begin];
+      if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
+        column = {-1, -1, -1, -1};
+        const std::array<const char*, 4> names{"x", "y", "z", "label"};
+        for (std::size_t i = 0; i < words.size(); ++i) {
+          std::string w = words[i];
+          std::transform(w.begin(), w.end(), w.begin(),
+                         [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+          for (std::size_t k = 0; k < 4; ++k) {
+            if (w == names[k]) column[k] = static_cast<int>(i);
+          }
+        }
+        if (column[0] < 0 || column[1] < 0 || column[2] < 0) {
+          throw Error("the header names no x, y and z columns",
+                      file_context(path, {}, line, line_number),
+                      "name the columns x, y, z (and label), or leave the header out");
+        }
+        columns = static_cast<int>(words.size());
+        continue;
+      }
+      columns = static_cast<int>(words.size());
+      if (columns < 3 || columns > 4) {
+        throw Error("expects x, y, z and optionally a label per line, found " +
+                        std::to_string(columns) + " values",
+                    file_context(path, {}, line, line_number), "fix the file or add a header");
+      }
+      if (columns == 3) column[3] = -1;
+    }
+    if (static_cast<int>(words.size()) != columns) {
+      throw Error("has " + std::to_string(words.size()) + " values, the file's lines have " +
+                      std::to_string(columns),
                   file_context(path, {}, line, line_number), "fix or remove this line");
+    }
+    Eigen::Vector3d x;
+    for (int k = 0; k < 3; ++k) {
+      char* end = nullptr;
+      const std::string& w = words[static_cast<std::size_t>(column[static_cast<std::size_t>(k)])];
+      x[k] = std::strtod(w.c_str(), &end);
+      if (end == w.c_str() || *end != '\0') {
+        throw Error("'" + w + "' is not a number", file_context(path, {}, line, line_number),
+                    "fix or remove this line");
+      }
     }
     if (!x.allFinite()) {
       throw Error("has a non-finite coordinate", file_context(path, {}, line, line_number),
                   "fix or remove this point");
     }
-    if (has_label) {
-      double label = 0.0;
-      if (!(fields >> label) || label != std::floor(label)) {
-        throw Error("expects an integer label after the coordinates",
+    if (column[3] >= 0) {
+      const std::string& w = words[static_cast<std::size_t>(column[3])];
+      char* end = nullptr;
+      const double label = std::strtod(w.c_str(), &end);
+      if (end == w.c_str() || *end != '\0' || label != std::floor(label)) {
+        throw Error("expects an integer label, found '" + w + "'",
                     file_context(path, "label", line, line_number), "fix this line");
       }
       labels.push_back(static_cast<int>(label));
@@ -113,8 +160,9 @@ LabelledPointCloud read_csv(const std::filesystem::path& path) {
   }
   LabelledPointCloud cloud;
   cloud.points.resize(3, static_cast<Eigen::Index>(points.size()));
-  for (std::size_t i = 0; i < points.size(); ++i)
+  for (std::size_t i = 0; i < points.size(); ++i) {
     cloud.points.col(static_cast<Eigen::Index>(i)) = points[i];
+  }
   cloud.labels = std::move(labels);
   return cloud;
 }

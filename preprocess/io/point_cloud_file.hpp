@@ -6,7 +6,10 @@
 //  - .ply: PLY (ascii or binary little endian) with vertex properties x, y, z and an
 //    integer property `label` (char, uchar, short, ushort, int or uint); written as ascii
 //    with 10 significant digits. Read and written through CGAL's Point_set_3 PLY I/O.
-//  - .csv: a header line `x,y,z,label`, then one point per line.
+//  - .csv: an optional header naming the columns (x, y, z, label; any order, other columns
+//    ignored), then one point per line, values separated by commas or spaces; without a
+//    header the columns are x, y, z and optionally the label. Blank lines and lines
+//    starting with # are skipped. valvesim writes `x,y,z,label`.
 // Files are written atomically (a temporary name, then rename). No CGAL header here.
 #include <Eigen/Core>
 #include <filesystem>

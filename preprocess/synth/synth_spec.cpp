@@ -23,8 +23,8 @@ config::Schema make_schema() {
   config::Schema root;
   root.real("annulus_diameter", 25.0 * kMm, "m",
             "diameter of the virtual basal ring through the cusp nadirs (Haj-Ali et al. 2012: "
-            "r = 12.5 mm)",
-            Range::positive())
+            "r = 12.5 mm; adult annuli are about 18-30 mm)",
+            Range::closed(10.0 * kMm, 40.0 * kMm))
       .real("stj_ratio", 1.1, "", "sinotubular junction radius / annulus radius (Haj-Ali 2012)",
             Range::closed(1.0, 2.0))
       .real("sinus_ratio", 1.4, "", "largest sinus radius / annulus radius (Haj-Ali 2012)",
@@ -38,9 +38,10 @@ config::Schema make_schema() {
             Range::positive())
       .real("inlet_length", 8.0 * kMm, "m",
             "length of ventricular outflow tract below the annulus in the cloud",
-            Range::non_negative())
+            Range::closed(0.0, 100.0 * kMm))
       .real("outlet_length", 12.0 * kMm, "m",
-            "length of ascending aorta above the sinuses in the cloud", Range::non_negative());
+            "length of ascending aorta above the sinuses in the cloud",
+            Range::closed(0.0, 100.0 * kMm));
 
   config::Schema raphe;
   raphe.boolean("present", true, "raphe on the conjoint cusp (86 % of BAV; Buchner 2010)")
@@ -48,8 +49,9 @@ config::Schema make_schema() {
             "part of the conjoint cusp the raphe covers, from its free edge toward the wall",
             Range::open(0.0, 1.0))
       .real("height", 0.4 * kMm, "m", "height of the raphe ridge toward the aorta",
-            Range::non_negative())
-      .real("width", 1.5 * kMm, "m", "half-width of the raphe ridge (1/e)", Range::positive());
+            Range::closed(0.0, 3.0 * kMm))
+      .real("width", 1.5 * kMm, "m", "half-width of the raphe ridge (1/e)",
+            Range{0.0, 10.0 * kMm, false, true});
 
   config::Schema bav;
   bav.string("type", "fused",
@@ -71,16 +73,17 @@ config::Schema make_schema() {
       .real("thickness", 0.4 * kMm, "m",
             "leaflet thickness (uncalcified native leaflets ~0.41 mm; pericardial ~0.4 mm; "
             "reference/valve-data.md 1)",
-            Range::positive())
+            Range{0.0, 3.0 * kMm, false, true})
       .real_vector("thicknesses", config::optional, -1, "m",
-                   "one thickness per leaflet, overriding `thickness`", Range::positive())
+                   "one thickness per leaflet, overriding `thickness`",
+                   Range{0.0, 3.0 * kMm, false, true})
       .real("free_edge_angle", 34.0 * kDeg, "rad",
             "mean inclination of the free edge from a commissure to the coaptation point "
             "(Thubrikar 1981: 34 deg)",
             Range::open(0.0, 80.0 * kDeg))
       .real("free_edge_length", config::optional, "m",
             "free-edge length per leaflet; overrides free_edge_angle (Swanson & Clark: 1.24 D)",
-            Range::positive())
+            Range{0.0, 200.0 * kMm, false, true})
       .real("bottom_angle", 20.0 * kDeg, "rad",
             "slope of the leaflet where it leaves the wall at the nadir (Thubrikar 1981: "
             "20 deg)",
@@ -88,9 +91,10 @@ config::Schema make_schema() {
       .real("gap", config::optional, "m",
             "distance between neighbouring free edges at the coaptation point; default the "
             "thickness (closed leaflets in contact)",
-            Range::non_negative())
+            Range::closed(0.0, 3.0 * kMm))
       .real("fillet_radius", 2.0 * kMm, "m",
-            "rounding of a tricuspid free edge at the coaptation point", Range::non_negative())
+            "rounding of a tricuspid free edge at the coaptation point",
+            Range::closed(0.0, 10.0 * kMm))
       .real_vector("cusp_angles", {120.0 * kDeg, 120.0 * kDeg, 120.0 * kDeg}, 3, "rad",
                    "tricuspid valve: angles spanned by the R, L and N cusps (sum 360 deg)",
                    Range::closed(60.0 * kDeg, 170.0 * kDeg))
@@ -102,7 +106,7 @@ config::Schema make_schema() {
               "given (axis, angle, translation)",
               {"random", "identity", "given"})
       .real("max_translation", 50.0 * kMm, "m", "random pose: largest translation per axis",
-            Range::non_negative())
+            Range::closed(0.0, 1.0))
       .real_vector("axis", {0.0, 0.0, 1.0}, 3, "", "given pose: rotation axis")
       .real("angle", 0.0, "rad", "given pose: rotation angle")
       .real_vector("translation", {0.0, 0.0, 0.0}, 3, "m", "given pose: translation");
@@ -110,17 +114,18 @@ config::Schema make_schema() {
   config::Schema cloud;
   cloud
       .real("spacing", 0.5 * kMm, "m", "point spacing (about one voxel; reference/valve-data.md 5)",
-            Range::positive())
+            Range::closed(0.1 * kMm, 5.0 * kMm))
       .real("noise_sigma", 0.3 * kMm, "m",
             "Gaussian noise per coordinate (3D echo ~0.6 mm mean error; valve-data.md 5)",
-            Range::non_negative())
+            Range::closed(0.0, 5.0 * kMm))
       .real("outlier_fraction", 0.02, "", "fraction of outliers in the cloud",
             Range{0.0, 0.5, true, false})
       .integer("missing_patches", 1,
-               "patches without points, centred on commissures or the coaptation point",
-               config::IntegerRange{0, 16})
+               "patches without points, centred on commissures or the coaptation point (at "
+               "most 4 for a tricuspid valve, 3 for a bicuspid one)",
+               config::IntegerRange{0, 4})
       .real("missing_patch_radius", 2.5 * kMm, "m", "radius of a missing patch",
-            Range::non_negative())
+            Range::closed(0.0, 20.0 * kMm))
       .string("format", "ply", "file format of the cloud", {"ply", "csv"})
       .section("pose", pose, "pose of the valve in the scanner frame");
 
@@ -135,6 +140,27 @@ config::Schema make_schema() {
       .section("leaflets", leaflets, "the leaflets in the closed configuration")
       .section("cloud", cloud, "the imaging-like point cloud");
   return spec;
+}
+
+// The file, line and value of a dotted key path ("leaflets.bav.commissural_angle") of the
+// specification, for errors found after parsing.
+ErrorContext where_in(const config::Node& root, const ErrorContext& found) {
+  const std::string& path = found.field;
+  config::Node node = root;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t dot = path.find('.', start);
+    const std::string key = path.substr(start, dot == std::string::npos ? dot : dot - start);
+    const config::Field* field = node.schema().find(key);
+    if (field == nullptr) return found;
+    if (dot == std::string::npos || field->kind != config::Kind::section) {
+      ErrorContext where = node.where(key);
+      if (!found.value.empty()) where.value = found.value;
+      return where;
+    }
+    node = node.section(key);
+    start = dot + 1;
+  }
 }
 
 SynthSpec to_spec(const config::Node& node) {
@@ -207,6 +233,28 @@ SynthSpec to_spec(const config::Node& node) {
   const auto& t = pose.real_vector("translation");
   c.translation = Eigen::Vector3d(t[0], t[1], t[2]) / kMm;
   spec.resolved_yaml = config::resolved_yaml(node);
+  // Combinations the schema cannot check (cusp angles adding up to 360 deg, a reachable
+  // free-edge length, room for the missing patches): build the anatomy now, so that the
+  // error names the file and line of the key.
+  try {
+    const ValveAnatomy anatomy(spec.anatomy);
+    std::size_t places = 0;
+    for (const Landmark& l : anatomy.landmarks()) {
+      places += l.name.rfind("commissure-", 0) == 0 || l.name == "coaptation";
+    }
+    if (static_cast<std::size_t>(c.missing_patches) > places) {
+      ErrorContext where;
+      where.field = "cloud.missing_patches";
+      where.value = std::to_string(c.missing_patches);
+      throw Error(
+          "exceeds the places a patch can go (the commissures and the coaptation "
+          "point: " +
+              std::to_string(places) + " for this valve)",
+          where, "give at most " + std::to_string(places));
+    }
+  } catch (const Error& e) {
+    throw Error(e.problem(), where_in(node, e.where()), e.fix());
+  }
   return spec;
 }
 

@@ -95,11 +95,14 @@ class DiskGrid {
   std::unordered_map<std::uint64_t, std::vector<Eigen::Vector3d>> cells_;
 };
 
+// `period` > 0: the first parameter is periodic with that period (the root's angle), so a
+// triangle across the seam is interpolated the short way round.
 // Area-uniform candidates on a parametric surface: a triangle of `mesh` drawn by area, a
 // uniform point of it in parameters, mapped through `evaluate` (exact surface point).
 template <class Evaluate>
 void sample_surface(const mesh::SurfaceMesh& mesh, const Eigen::Matrix2Xd& params, double spacing,
-                    Random& random, const Evaluate& evaluate, std::vector<Eigen::Vector3d>& out) {
+                    double period, Random& random, const Evaluate& evaluate,
+                    std::vector<Eigen::Vector3d>& out) {
   std::vector<double> cumulative(mesh.triangles.size());
   double area = 0.0;
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
@@ -109,7 +112,14 @@ void sample_surface(const mesh::SurfaceMesh& mesh, const Eigen::Matrix2Xd& param
     area += 0.5 * (b - a).cross(c - a).norm();
     cumulative[t] = area;
   }
-  const std::size_t target = static_cast<std::size_t>(std::llround(area / (spacing * spacing)));
+  const double wanted = area / (spacing * spacing);
+  if (wanted > 5e6) {
+    throw parameter_error("cloud.spacing", spacing,
+                          "asks for " + std::to_string(static_cast<long long>(wanted)) +
+                              " points on one structure (more than 5 million)",
+                          "use a larger spacing (imaging voxels are 0.3-1 mm)");
+  }
+  const std::size_t target = static_cast<std::size_t>(std::llround(wanted));
   DiskGrid grid(0.7 * spacing);
   std::size_t kept = 0;
   for (std::size_t attempt = 0; attempt < 40 * target && kept < target; ++attempt) {
@@ -122,8 +132,15 @@ void sample_surface(const mesh::SurfaceMesh& mesh, const Eigen::Matrix2Xd& param
       s = 1.0 - s;
       r = 1.0 - r;
     }
-    const Eigen::Vector2d uv =
-        (1.0 - s - r) * params.col(tri[0]) + s * params.col(tri[1]) + r * params.col(tri[2]);
+    const Eigen::Vector2d p0 = params.col(tri[0]);
+    Eigen::Vector2d p1 = params.col(tri[1]), p2 = params.col(tri[2]);
+    if (period > 0.0) {
+      for (Eigen::Vector2d* q : {&p1, &p2}) {
+        if (q->x() - p0.x() > 0.5 * period) q->x() -= period;
+        if (p0.x() - q->x() > 0.5 * period) q->x() += period;
+      }
+    }
+    const Eigen::Vector2d uv = (1.0 - s - r) * p0 + s * p1 + r * p2;
     const Eigen::Vector3d x = evaluate(uv, random);
     if (grid.try_insert(x)) {
       out.push_back(x);
@@ -186,10 +203,13 @@ SyntheticCloud make_synthetic_cloud(const ValveAnatomy& anatomy, const CloudPara
     throw parameter_error("cloud.outlier_fraction", p.outlier_fraction, "must lie in [0, 0.5)",
                           "give the fraction of outliers, e.g. 0.02");
   }
-  if (p.missing_patches < 0 || !(p.missing_patch_radius >= 0.0)) {
-    throw parameter_error("cloud.missing_patches", p.missing_patches,
-                          "needs a count >= 0 and a radius >= 0",
-                          "give e.g. missing_patches: 1, missing_patch_radius: 2.5 mm");
+  if (p.missing_patches < 0) {
+    throw parameter_error("cloud.missing_patches", p.missing_patches, "must not be negative",
+                          "give the number of missing patches, e.g. 1");
+  }
+  if (!(p.missing_patch_radius >= 0.0)) {
+    throw parameter_error("cloud.missing_patch_radius", p.missing_patch_radius,
+                          "must not be negative", "give the patch radius in mm, e.g. 2.5 mm");
   }
   Random random(p.seed);
   SyntheticCloud cloud;
@@ -205,7 +225,7 @@ SyntheticCloud make_synthetic_cloud(const ValveAnatomy& anatomy, const CloudPara
         std::max(16, static_cast<int>((anatomy.root_z_max() - anatomy.root_z_min()) / 0.25));
     const RootMesh root = anatomy.root_mesh(n_theta, n_z);
     sample_surface(
-        root.surface, root.theta_z, p.spacing, random,
+        root.surface, root.theta_z, p.spacing, 2.0 * std::numbers::pi, random,
         [&](const Eigen::Vector2d& tz, Random&) { return anatomy.root_point(tz.x(), tz.y()); },
         samples[0]);
   }
@@ -213,7 +233,7 @@ SyntheticCloud make_synthetic_cloud(const ValveAnatomy& anatomy, const CloudPara
     cloud.label_names.push_back("leaflet-" + anatomy.leaflet_name(k));
     const LeafletMesh leaflet = anatomy.leaflet_mesh(k, 160, 64);
     sample_surface(
-        leaflet.surface, leaflet.uv, p.spacing, random,
+        leaflet.surface, leaflet.uv, p.spacing, 0.0, random,
         [&](const Eigen::Vector2d& uv, Random& rng) {
           const double t = anatomy.thickness_at(k, uv.x(), uv.y());
           return Eigen::Vector3d(anatomy.leaflet_point(k, uv.x(), uv.y()) +

@@ -15,8 +15,9 @@
 //     3 mm, each with the label of a random structure;
 //  5. the pose x -> R x + t (R a uniformly random rotation, t uniform in a box) applied to
 //     the points, the true surfaces and the landmarks alike.
-// Everything is drawn from one std::mt19937_64 seeded with `seed`: the same seed gives the
-// same cloud with the same valvesim build.
+// The draws come from std::mt19937_64 engines seeded from `seed` (one for the pose, one for
+// everything else) through valvesim's own uniform and normal transforms: the same seed gives
+// the same cloud on any platform with the same valvesim version.
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
@@ -67,7 +68,8 @@ struct SyntheticCloud {
 /// negative noise, an outlier fraction outside [0, 0.5), and so on.
 SyntheticCloud make_synthetic_cloud(const ValveAnatomy& anatomy, const CloudParameters& parameters);
 
-/// The pose make_synthetic_cloud() uses for these parameters (the first draws of the seed).
+/// The pose make_synthetic_cloud() uses for these parameters (its own engine, seeded from
+/// `seed`, so the identity and a random pose sample the same valve-frame cloud).
 Pose make_pose(const CloudParameters& parameters);
 
 }  // namespace valvesim::synth

@@ -1,7 +1,5 @@
 #include "preprocess/synth/synthetic_patient.hpp"
 
-#include <unistd.h>
-
 #include <yaml-cpp/yaml.h>
 #include <nlohmann/json.hpp>
 
@@ -183,7 +181,7 @@ std::vector<LeafletTruth> measure_leaflets(const ValveAnatomy& anatomy) {
 
 SyntheticPatientSummary write_synthetic_patient(const fs::path& folder, const SynthSpec& spec,
                                                 bool replace) {
-  if (fs::exists(folder) && !replace) {
+  if (fs::exists(folder.lexically_normal()) && !replace) {
     throw Error("the patient folder already exists", file_context(folder),
                 "choose a new folder, or pass --force to replace it");
   }
@@ -207,18 +205,12 @@ SyntheticPatientSummary write_synthetic_patient(const fs::path& folder, const Sy
       spec.cloud.noise_sigma, spec.cloud.spacing);
   const std::vector<LeafletTruth> leaflets = measure_leaflets(anatomy);
 
-  fs::path staging = folder;
-  staging += ".tmp-" + std::to_string(::getpid());
-  std::error_code ec;
-  fs::remove_all(staging, ec);
-  try {
-    fs::create_directories(staging / "pointcloud");
-    fs::create_directories(staging / "truth");
-  } catch (const fs::filesystem_error& e) {
-    throw Error(std::string("cannot create the patient folder: ") + e.what(), file_context(staging),
-                "check that the parent folder exists and is writable");
-  }
-  try {
+  io::StagedFolder staged(folder);
+  const fs::path& staging = staged.staging();
+  std::error_code ec;  // the writers below create their folders and report failures
+  fs::create_directories(staging / "pointcloud", ec);
+  fs::create_directories(staging / "truth", ec);
+  {
     const std::string cloud_file = "pointcloud/points." + spec.cloud_format;
     preprocess::LabelledPointCloud labelled{cloud.points, cloud.labels};
     write_point_cloud(staging / cloud_file, labelled,
@@ -266,26 +258,8 @@ SyntheticPatientSummary write_synthetic_patient(const fs::path& folder, const Sy
                             fields);
     write_cloud_vtu(staging / "truth" / "cloud.vtu", cloud);
     write_view_pvd(staging / "view.pvd");
-
-    // Put the complete folder in place.
-    if (fs::exists(folder)) {
-      fs::path old = folder;
-      old += ".old-" + std::to_string(::getpid());
-      fs::rename(folder, old);
-      fs::rename(staging, folder);
-      fs::remove_all(old);
-    } else {
-      if (folder.has_parent_path()) fs::create_directories(folder.parent_path());
-      fs::rename(staging, folder);
-    }
-  } catch (const fs::filesystem_error& e) {
-    fs::remove_all(staging, ec);
-    throw Error(std::string("cannot write the patient folder: ") + e.what(), file_context(folder),
-                "check that the location is writable");
-  } catch (...) {
-    fs::remove_all(staging, ec);
-    throw;
   }
+  staged.commit();
 
   SyntheticPatientSummary summary;
   summary.folder = folder;

@@ -485,18 +485,20 @@ std::vector<Landmark> ValveAnatomy::landmarks() const {
 }
 
 LeafletMesh ValveAnatomy::leaflet_mesh(int k, int nu, int nv) const {
-  if (nu < 2 || nv < 1) throw std::invalid_argument("leaflet_mesh: nu >= 2, nv >= 1");
+  if (nu < 2 || nv < 1 || static_cast<double>(nu) * (nv + 1) > 1e8) {
+    throw std::invalid_argument("leaflet_mesh: nu >= 2, nv >= 1, at most 1e8 vertices");
+  }
   LeafletMesh out;
-  const int columns = nu - 1;  // interior columns 1..nu-1
-  const int rows = nv + 1;
-  const int count = 2 + columns * rows;
+  const Eigen::Index columns = nu - 1;  // interior columns 1..nu-1
+  const Eigen::Index rows = nv + 1;
+  const Eigen::Index count = 2 + columns * rows;
   out.surface.points.resize(3, count);
   out.uv.resize(2, count);
   out.surface.points.col(0) = leaflet_point(k, 0.0, 0.0);
   out.uv.col(0) = Eigen::Vector2d(0.0, 0.0);
   out.surface.points.col(1) = leaflet_point(k, 1.0, 0.0);
   out.uv.col(1) = Eigen::Vector2d(1.0, 0.0);
-  auto id = [&](int i, int j) { return 2 + (i - 1) * rows + j; };
+  auto id = [&](int i, int j) { return static_cast<std::int32_t>(2 + (i - 1) * rows + j); };
   for (int i = 1; i < nu; ++i) {
     for (int j = 0; j <= nv; ++j) {
       const double u = static_cast<double>(i) / nu, v = static_cast<double>(j) / nv;
@@ -518,14 +520,16 @@ LeafletMesh ValveAnatomy::leaflet_mesh(int k, int nu, int nv) const {
 }
 
 RootMesh ValveAnatomy::root_mesh(int n_theta, int n_z) const {
-  if (n_theta < 3 || n_z < 1) throw std::invalid_argument("root_mesh: n_theta >= 3, n_z >= 1");
+  if (n_theta < 3 || n_z < 1 || static_cast<double>(n_theta) * (n_z + 1) > 1e8) {
+    throw std::invalid_argument("root_mesh: n_theta >= 3, n_z >= 1, at most 1e8 vertices");
+  }
   RootMesh out;
-  const int count = n_theta * (n_z + 1);
+  const Eigen::Index count = static_cast<Eigen::Index>(n_theta) * (n_z + 1);
   out.surface.points.resize(3, count);
   out.theta_z.resize(2, count);
   const double theta0 = leaflets_.front().theta1;  // commissures on grid lines
   const double z0 = root_z_min(), z1 = root_z_max();
-  auto id = [&](int i, int j) { return j * n_theta + (i % n_theta); };
+  auto id = [&](int i, int j) { return static_cast<std::int32_t>(j * n_theta + (i % n_theta)); };
   for (int j = 0; j <= n_z; ++j) {
     const double z = z0 + (z1 - z0) * j / n_z;
     for (int i = 0; i < n_theta; ++i) {

@@ -109,8 +109,8 @@ struct RootMesh {
 class ValveAnatomy {
  public:
   /// Builds the anatomy; throws Error naming the parameter when the combination is
-  /// impossible (cusp angles that do not add up to 360 deg, a leaflet wider than 180 deg
-  /// in a tricuspid valve, a free-edge length shorter than the straight distance, ...).
+  /// impossible (cusp angles that do not add up to 360 deg or lie outside 60-170 deg, a
+  /// commissural angle outside 120-180 deg, a free-edge length out of reach, ...).
   explicit ValveAnatomy(const AnatomyParameters& parameters);
 
   const AnatomyParameters& parameters() const { return p_; }

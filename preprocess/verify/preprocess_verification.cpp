@@ -97,7 +97,8 @@ LandmarkErrors measure(const std::filesystem::path& spec_file, long seed) {
   e.stj_diameter = f.stj_diameter;
   log::info(
       "verify preprocess: {} seed {}: axis {:.3f} deg, commissures {:.3f} mm, nadirs {:.3f} "
-      "mm, annulus {:.3f} / {:.3f} mm, {} landmarks missing or extra, STJ centre off by {:.2f} mm",
+      "mm, annulus {:.3f} / {:.3f} mm, {} landmarks missing or extra, STJ centre off by {:.2f} mm "
+      "(NaN: not found)",
       spec_file.filename().string(), seed, e.axis_deg, e.commissure, e.nadir, e.annulus_diameter,
       e.annulus_truth, e.missing, (f.stj_centre - stj).norm());
   return e;
@@ -151,8 +152,16 @@ std::vector<VerificationRecord> run_preprocess_verification(const VerifyOptions&
           worst.annulus_diameter = e.annulus_diameter;
           worst.annulus_truth = e.annulus_truth;
         }
-        worst.stj_diameter = e.stj_diameter;
-        worst.stj_truth = e.stj_truth;
+        // The worst STJ: a missing one (NaN) beats any measured one.
+        const bool have = worst.stj_truth > 0.0;
+        const bool worst_missing = have && std::isnan(worst.stj_diameter);
+        const double this_error = std::abs(e.stj_diameter - e.stj_truth);
+        if (!have ||
+            (!worst_missing && (std::isnan(this_error) ||
+                                this_error >= std::abs(worst.stj_diameter - worst.stj_truth)))) {
+          worst.stj_diameter = e.stj_diameter;
+          worst.stj_truth = e.stj_truth;
+        }
       }
       add_records(out, "landmarks-poses", std::string(type) + ", worst of 5 poses: ", worst);
     }

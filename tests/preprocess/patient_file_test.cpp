@@ -53,6 +53,39 @@ TEST(SyntheticPatient, FolderIsCompleteAndReadable) {
   EXPECT_NO_THROW(synth::write_synthetic_patient(folder, spec, true));
 }
 
+// A folder given with a trailing slash is the folder itself.
+TEST(SyntheticPatient, TrailingSlashNamesTheFolder) {
+  const fs::path folder = scratch("slash");
+  const synth::SynthSpec spec = synth::parse_synth_spec("type: tav\n", "spec.yaml");
+  synth::write_synthetic_patient(folder.string() + "/", spec, true);
+  EXPECT_TRUE(fs::exists(folder / "patient.yaml"));
+  synth::write_synthetic_patient(folder.string() + "/", spec, true);  // replaced in place
+  EXPECT_TRUE(fs::exists(folder / "truth/truth.yaml"));
+  EXPECT_FALSE(fs::exists(folder.string() + ".tmp-" + std::to_string(::getpid())));
+}
+
+// Combinations the schema cannot check are reported at the key's line.
+TEST(SynthSpec, AnatomyErrorsNameTheLine) {
+  try {
+    synth::parse_synth_spec("type: tav\nleaflets:\n  cusp_angles: [120 deg, 120 deg, 100 deg]\n",
+                            "spec.yaml");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where().file, "spec.yaml");
+    EXPECT_EQ(e.where().line, 3);
+    EXPECT_NE(std::string(e.what()).find("360"), std::string::npos);
+  }
+  try {
+    synth::parse_synth_spec("type: bav\ncloud:\n  missing_patches: 4\n", "spec.yaml");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where().line, 3);
+    EXPECT_NE(std::string(e.what()).find("give at most 3"), std::string::npos);
+  }
+  // A bare number is metres: 25 (m) for the annulus is out of range, with the fix in mm.
+  EXPECT_THROW(synth::parse_synth_spec("root: {annulus_diameter: 25}\n", "spec.yaml"), Error);
+}
+
 TEST(SynthSpec, OverridesAndErrors) {
   const synth::SynthSpec spec =
       synth::parse_synth_spec("type: tav\nroot: {annulus_diameter: 23 mm}\n", "spec.yaml",
@@ -93,6 +126,16 @@ TEST(PatientFile, LeafletCountMustMatchTheValveType) {
       << "patient: {id: p, valve_type: bav, leaflets: [A, B]}\n"
          "pointcloud:\n  - {file: missing.csv, structure: root}\n";
   EXPECT_THROW(read_patient_file(folder), Error);
+  // User landmarks are not used yet: an error, not silently ignored.
+  std::ofstream(folder / "patient.yaml")
+      << "patient: {id: p, valve_type: bav, leaflets: [A, B]}\n"
+         "pointcloud:\n  - {file: c.csv, structure: root}\nlandmarks: l.mrk.json\n";
+  try {
+    read_patient_file(folder);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not used"), std::string::npos);
+  }
 }
 
 }  // namespace

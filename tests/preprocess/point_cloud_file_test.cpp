@@ -60,6 +60,24 @@ TEST(PointCloudFile, CsvWithoutLabelsReadsPoints) {
   EXPECT_TRUE(c.labels.empty());
 }
 
+// A header after comments, columns named in any order; four columns without a header are
+// x, y, z, label.
+TEST(PointCloudFile, CsvColumnsByHeaderOrPosition) {
+  const fs::path named = scratch("named.csv");
+  std::ofstream(named) << "# exported by a segmentation tool\n\nlabel,z,y,x\n2,3,2,1\n0,6,5,4\n";
+  const LabelledPointCloud a = read_point_cloud(named);
+  ASSERT_EQ(a.size(), 2u);
+  EXPECT_EQ(a.points.col(0), Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(a.labels, (std::vector<int>{2, 0}));
+  const fs::path four = scratch("four.csv");
+  std::ofstream(four) << "1 2 3 5\n4 5 6 1\n";
+  const LabelledPointCloud b = read_point_cloud(four);
+  EXPECT_EQ(b.labels, (std::vector<int>{5, 1}));
+  const fs::path bad = scratch("noxyz.csv");
+  std::ofstream(bad) << "a,b,c\n1,2,3\n";
+  EXPECT_THROW(read_point_cloud(bad), Error);
+}
+
 TEST(PointCloudFile, BadInputNamesFileAndLine) {
   const fs::path path = scratch("bad.csv");
   std::ofstream(path) << "x,y,z,label\n1,2,3,0\n1,2\n";
