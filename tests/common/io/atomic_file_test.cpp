@@ -95,5 +95,38 @@ TEST_F(AtomicFileTest, CommitWithoutTempFileIsAnError) {
   EXPECT_FALSE(std::filesystem::exists(target));
 }
 
+// A staged folder appears only on commit, replaces an existing one as a whole, accepts a
+// trailing slash, and leaves nothing behind when not committed.
+TEST_F(AtomicFileTest, StagedFolderReplacesTheWholeFolder) {
+  namespace fs = std::filesystem;
+  const fs::path target = dir() / "patient";
+  {
+    StagedFolder staged(target.string() + "/");
+    EXPECT_EQ(staged.target(), target);
+    std::ofstream(staged.staging() / "a.txt") << "first";
+    EXPECT_FALSE(fs::exists(target));
+    staged.commit();
+  }
+  EXPECT_TRUE(fs::exists(target / "a.txt"));
+  {
+    StagedFolder staged(target);
+    std::ofstream(staged.staging() / "b.txt") << "second";
+    staged.commit();
+  }
+  EXPECT_FALSE(fs::exists(target / "a.txt"));  // replaced, not merged
+  EXPECT_TRUE(fs::exists(target / "b.txt"));
+  fs::path staging;
+  {
+    StagedFolder abandoned(target);
+    staging = abandoned.staging();
+    std::ofstream(staging / "c.txt") << "never committed";
+  }
+  EXPECT_FALSE(fs::exists(staging));
+  EXPECT_TRUE(fs::exists(target / "b.txt"));
+  for (const auto& entry : fs::directory_iterator(dir())) {
+    EXPECT_EQ(entry.path().filename(), "patient") << entry.path();
+  }
+}
+
 }  // namespace
 }  // namespace valvesim::io
