@@ -1,14 +1,18 @@
-# preprocess/: the first pipeline stage. So far: the synthetic-anatomy generator
-# (`valvesim synth`), labelled point-cloud files and the patient.yaml reader. CGAL stays
-# PRIVATE (only io/point_cloud_file.cpp includes it).
+# preprocess/: the first pipeline stage: the synthetic-anatomy generator (`valvesim synth`),
+# labelled point-cloud files, patient.yaml, cleaning, valve frame, leaflet B-spline fits and
+# the verification suite. CGAL stays PRIVATE (io/point_cloud_file.cpp,
+# clean/point_cloud_cleaning.cpp and verify/surface_distance.cpp include it).
 add_library(valvesim_preprocess
   clean/point_cloud_cleaning.cpp
+  fit/bspline_surface.cpp
+  fit/leaflet_fit.cpp
   frame/valve_frame.cpp
   io/point_cloud_file.cpp
   patient_file.cpp
   preprocess_stage.cpp
   synth/valve_anatomy.cpp
   verify/preprocess_verification.cpp
+  verify/surface_distance.cpp
   synth/synthetic_cloud.cpp
   synth/synth_spec.cpp
   synth/synthetic_patient.cpp)

@@ -12,6 +12,7 @@
 #include "common/core/error.hpp"
 #include "common/core/log.hpp"
 #include "common/io/atomic_file.hpp"
+#include "common/mesh/surface_mesh.hpp"
 #include "preprocess/io/point_cloud_file.hpp"
 #include "valvesim/version.hpp"
 
@@ -143,6 +144,24 @@ PreprocessResult run_preprocess_steps(const PreprocessInput& input,
       "nadirs ({:.2f} s)",
       f.annulus_diameter, f.stj_diameter, f.commissures.size(), f.nadirs.size(),
       result.frame_seconds);
+  const auto t1 = std::chrono::steady_clock::now();
+  result.leaflet_fits = fit_leaflet_surfaces(result.frame, leaflets);
+  result.fit_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  for (const LeafletSurfaceFit& fit : result.leaflet_fits) {
+    log::info(
+        "preprocess: leaflet-{}: B-spline patch {} x {}, residual RMS {:.3f} mm, max {:.3f} "
+        "mm, area {:.1f} mm^2",
+        fit.leaflet, fit.surface.nu(), fit.surface.nv(), fit.rms_residual, fit.max_residual,
+        surface_area(fit.surface));
+    // A leaflet sheet is under a millimetre thick: points far off its patch mean the patch
+    // does not follow the leaflet (mislabelled points, or a frame that is off).
+    if (fit.rms_residual > 0.5) {
+      log::warn(
+          "preprocess: leaflet-{}: the fitted patch is {:.2f} mm (RMS) from the leaflet's "
+          "points: check the leaflet's label and geometry/frame.yaml",
+          fit.leaflet, fit.rms_residual);
+    }
+  }
   return result;
 }
 
@@ -192,6 +211,17 @@ void write_geometry(const fs::path& folder, const PreprocessInput& input,
     }
     for (const NamedPoint& c : f.commissures) root["landmarks"][c.name] = vec(c.position);
     for (const NamedPoint& n : f.nadirs) root["landmarks"][n.name] = vec(n.position);
+    for (const LeafletSurfaceFit& fit : result.leaflet_fits) {
+      YAML::Node n;
+      n["leaflet"] = fit.leaflet;
+      n["control_points"] =
+          std::to_string(fit.surface.nu()) + " x " + std::to_string(fit.surface.nv());
+      n["points"] = fit.points;
+      n["residual_rms"] = fit.rms_residual;
+      n["residual_max"] = fit.max_residual;
+      n["area"] = surface_area(fit.surface);
+      root["leaflet_fits"].push_back(n);
+    }
     for (const CleanedStructure& c : result.cleaned) {
       YAML::Node s;
       s["structure"] = c.structure;
@@ -229,6 +259,30 @@ void write_geometry(const fs::path& folder, const PreprocessInput& input,
            {"coordinateUnits", "mm"},
            {"controlPoints", points}}}}};
     io::write_text_atomic(staging / "landmarks.mrk.json", doc.dump(2) + "\n");
+
+    // The fitted leaflet patches for ParaView (patient frame), cell data "label".
+    mesh::SurfaceMesh all;
+    std::vector<double> label;
+    all.source = "fitted leaflets";
+    for (std::size_t k = 0; k < result.leaflet_fits.size(); ++k) {
+      const mesh::SurfaceMesh m =
+          triangulate(result.leaflet_fits[k].surface, 96, 48,
+                      [&](const Eigen::Vector3d& x) { return f.from_frame(x); });
+      const auto offset = static_cast<std::int32_t>(all.points.cols());
+      all.points.conservativeResize(3, offset + m.points.cols());
+      all.points.rightCols(m.points.cols()) = m.points;
+      for (auto tri : m.triangles) {
+        for (auto& v : tri) v += offset;
+        all.triangles.push_back(tri);
+        label.push_back(static_cast<double>(k + 1));
+      }
+    }
+    if (!all.triangles.empty()) {
+      mesh::SurfaceFields fields;
+      fields.cell_data["label"] =
+          Eigen::Map<Eigen::MatrixXd>(label.data(), 1, static_cast<Eigen::Index>(label.size()));
+      mesh::write_surface_vtp((staging / "leaflets.vtp").string(), all, fields);
+    }
   }
   staged.commit();
   log::info("preprocess: wrote {}", target.string());

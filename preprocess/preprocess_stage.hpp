@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "preprocess/clean/point_cloud_cleaning.hpp"
+#include "preprocess/fit/leaflet_fit.hpp"
 #include "preprocess/frame/valve_frame.hpp"
 #include "preprocess/patient_file.hpp"
 
@@ -29,7 +30,9 @@ struct PreprocessInput {
 struct PreprocessResult {
   std::vector<CleanedStructure> cleaned;  ///< same order as the input structures
   ValveFrame frame;
-  double frame_seconds = 0.0;  ///< wall time of find_valve_frame
+  double frame_seconds = 0.0;                   ///< wall time of find_valve_frame
+  std::vector<LeafletSurfaceFit> leaflet_fits;  ///< in the order of input.leaflets
+  double fit_seconds = 0.0;
 };
 
 /// Reads the clouds of a patient file into structures, in mm. Errors name the file: label

@@ -323,6 +323,11 @@ Eigen::Vector3d ValveFrame::to_frame(const Eigen::Vector3d& x) const {
   return {d.dot(x_axis), d.dot(y_axis), d.dot(annulus_normal)};
 }
 
+Eigen::Vector3d ValveFrame::from_frame(const Eigen::Vector3d& x) const {
+  const Eigen::Vector3d y_axis = annulus_normal.cross(x_axis);
+  return annulus_centre + x.x() * x_axis + x.y() * y_axis + x.z() * annulus_normal;
+}
+
 ValveFrame find_valve_frame(const Eigen::Matrix3Xd& root, const Eigen::Matrix3Xd& normals,
                             const std::vector<LeafletPoints>& leaflets) {
   if (root.cols() < 200) {

@@ -73,6 +73,8 @@ struct ValveFrame {
 
   /// Patient coordinates -> valve frame (origin annulus centre, z = annulus normal).
   Eigen::Vector3d to_frame(const Eigen::Vector3d& x) const;
+  /// Valve frame -> patient coordinates.
+  Eigen::Vector3d from_frame(const Eigen::Vector3d& x) const;
 };
 
 /// Finds the frame. Throws Error (naming the structure) when there are fewer than two

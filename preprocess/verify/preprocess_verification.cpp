@@ -1,5 +1,7 @@
 #include "preprocess/verify/preprocess_verification.hpp"
 
+#include <fmt/format.h>
+
 #include <Eigen/Geometry>
 #include <cmath>
 #include <filesystem>
@@ -10,6 +12,7 @@
 #include "preprocess/synth/synth_spec.hpp"
 #include "preprocess/synth/synthetic_cloud.hpp"
 #include "preprocess/synth/valve_anatomy.hpp"
+#include "preprocess/verify/surface_distance.hpp"
 
 namespace valvesim::preprocess {
 
@@ -21,6 +24,19 @@ constexpr const char* kSource = "issue 6: landmarks within 1.0 mm, annulus diame
 constexpr double kLandmarkTolerance = 1.0;  // mm
 constexpr double kDiameterTolerance = 0.02;
 
+// Issue 6: fitted leaflet surfaces vs truth: RMS distance <= 0.15 mm, Hausdorff <= 0.6 mm;
+// leaflet areas within 3 %.
+constexpr const char* kSurfaceSource =
+    "issue 6: leaflet fit vs truth RMS <= 0.15 mm, Hausdorff <= 0.6 mm, area within 3 %";
+
+struct SurfaceErrors {
+  double rms = 0.0;        ///< worst leaflet: area-weighted RMS distance of the fit to the truth
+  double hausdorff = 0.0;  ///< worst leaflet: max of both directed distances
+  double area = 0.0;       ///< worst leaflet: relative area error
+  double residual = 0.0;   ///< worst leaflet: RMS distance of the points to the fit
+  std::string worst_leaflet;
+};
+
 struct LandmarkErrors {
   double axis_deg = 0.0;
   double commissure = 0.0;  ///< largest distance of a true commissure to the nearest found one
@@ -30,6 +46,12 @@ struct LandmarkErrors {
   double stj_diameter = 0.0, stj_truth = 0.0;
   long missing = 0;  ///< |found - true| landmarks of either kind
 };
+
+// The surface errors of the last measure() call (the verification runs sequentially).
+SurfaceErrors& last_surface_errors() {
+  static SurfaceErrors errors;
+  return errors;
+}
 
 PreprocessInput input_from(const synth::ValveAnatomy& anatomy, const synth::SyntheticCloud& cloud,
                            const std::string& id) {
@@ -82,6 +104,62 @@ LandmarkErrors measure(const std::filesystem::path& spec_file, long seed) {
     if (l.name.rfind("nadir-", 0) == 0) nadirs.push_back(x);
     if (l.name == "stj-centre") stj = x;
   }
+  // The fitted leaflet patches against the true mid-surfaces (patient frame).
+  SurfaceErrors& se = last_surface_errors();
+  se = SurfaceErrors{};
+  for (std::size_t k = 0; k < result.leaflet_fits.size(); ++k) {
+    const LeafletSurfaceFit& fit = result.leaflet_fits[k];
+    const auto to_patient = [&](const Eigen::Vector3d& x) { return f.from_frame(x); };
+    mesh::SurfaceMesh truth = anatomy.leaflet_mesh(static_cast<int>(k), 200, 100).surface;
+    for (Eigen::Index i = 0; i < truth.points.cols(); ++i) {
+      truth.points.col(i) = cloud.pose.apply(truth.points.col(i));
+    }
+    const SurfaceDistance to_truth(truth);
+    const SurfaceDistance to_fit(triangulate(fit.surface, 200, 100, to_patient));
+    double sum = 0.0, weight = 0.0, worst = 0.0;
+    std::string worst_where;
+    const int n = 120;
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n / 2; ++j) {
+        const double u = (i + 0.5) / n, v = (j + 0.5) / (n / 2);
+        Eigen::Vector3d x, su, sv;
+        fit.surface.derivatives(u, v, x, su, sv);
+        const double w = su.cross(sv).norm();
+        const double d = to_truth(to_patient(x));
+        sum += w * d * d;
+        weight += w;
+        if (d > worst) {
+          worst = d;
+          worst_where = fmt::format("fit (u, v) = ({:.3f}, {:.3f})", u, v);
+        }
+      }
+    }
+    const synth::LeafletMesh truth_uv = anatomy.leaflet_mesh(static_cast<int>(k), 200, 100);
+    for (Eigen::Index i = 0; i < truth.points.cols(); ++i) {
+      const double d = to_fit(truth.points.col(i));
+      if (d > worst) {
+        worst = d;
+        worst_where =
+            fmt::format("truth (u, v) = ({:.3f}, {:.3f})", truth_uv.uv(0, i), truth_uv.uv(1, i));
+      }
+    }
+    const double rms = std::sqrt(sum / weight);
+    const double truth_area = mesh::surface_area(truth);
+    const double area = std::abs(surface_area(fit.surface) - truth_area) / truth_area;
+    log::info(
+        "verify preprocess: leaflet {}: fit vs truth RMS {:.3f} mm, Hausdorff {:.3f} mm (at "
+        "{}), area {:.1f} / {:.1f} mm^2, residual RMS {:.3f} mm",
+        fit.leaflet, rms, worst, worst_where, surface_area(fit.surface), truth_area,
+        fit.rms_residual);
+    if (rms > se.rms) {
+      se.rms = rms;
+      se.worst_leaflet = fit.leaflet;
+    }
+    se.hausdorff = std::max(se.hausdorff, worst);
+    se.area = std::max(se.area, area);
+    se.residual = std::max(se.residual, fit.rms_residual);
+  }
+
   LandmarkErrors e;
   const Eigen::Vector3d axis = cloud.pose.rotation.col(2);
   e.axis_deg = std::acos(std::clamp(f.axis.dot(axis), -1.0, 1.0)) * 180.0 / std::numbers::pi;
@@ -119,10 +197,22 @@ void add_records(std::vector<VerificationRecord>& out, const std::string& name,
                               "truth: 2 r_STJ"));
 }
 
+void add_surface_records(std::vector<VerificationRecord>& out, const std::string& name,
+                         const std::string& what, const SurfaceErrors& e) {
+  out.push_back(at_most(name, what + "leaflet fit vs truth, RMS [mm] (worst leaflet)", e.rms, 0.15,
+                        kSurfaceSource));
+  out.push_back(at_most(name, what + "leaflet fit vs truth, Hausdorff [mm]", e.hausdorff, 0.6,
+                        kSurfaceSource));
+  out.push_back(at_most(name, what + "leaflet area, relative error", e.area, 0.03, kSurfaceSource));
+  out.push_back(
+      informational(name, what + "points to fit, RMS [mm]", e.residual, 0.0, kSurfaceSource));
+}
+
 }  // namespace
 
 std::vector<std::string> preprocess_verification_cases() {
-  return {"landmarks-tav", "landmarks-bav", "landmarks-bhv", "landmarks-poses"};
+  return {"landmarks-tav", "landmarks-bav", "landmarks-bhv", "landmarks-poses",
+          "surfaces-tav",  "surfaces-bav",  "surfaces-bhv"};
 }
 
 std::vector<VerificationRecord> run_preprocess_verification(const VerifyOptions& options) {
@@ -133,6 +223,14 @@ std::vector<VerificationRecord> run_preprocess_verification(const VerifyOptions&
       std::vector<VerificationRecord> out;
       add_records(out, std::string("landmarks-") + type, "",
                   measure(dir / (std::string(type) + ".yaml"), 1));
+      return out;
+    });
+  }
+  for (const char* type : {"tav", "bav", "bhv"}) {
+    cases.emplace_back(std::string("surfaces-") + type, [dir, type] {
+      std::vector<VerificationRecord> out;
+      measure(dir / (std::string(type) + ".yaml"), 1);
+      add_surface_records(out, std::string("surfaces-") + type, "", last_surface_errors());
       return out;
     });
   }

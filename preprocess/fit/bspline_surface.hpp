@@ -1,0 +1,47 @@
+#pragma once
+// valvesim::preprocess::BSplineSurface — a tensor-product B-spline surface
+//     S(u, v) = sum_i sum_j N_i,p(u) N_j,q(v) P_ij,   u, v in [0, 1],
+// with clamped uniform knot vectors (the surface interpolates its corner control points and
+// its boundary follows the boundary control polygons), evaluated with the Cox-de Boor
+// recursion (Piegl & Tiller, The NURBS Book, 2nd ed., algorithms A2.1-A2.3). A NURBS with
+// all weights 1; written to STEP through gmsh's OpenCASCADE kernel later.
+#include <Eigen/Core>
+#include <vector>
+
+namespace valvesim::preprocess {
+
+class BSplineSurface {
+ public:
+  /// nu x nv control points (nu > p, nv > q), all at the origin.
+  BSplineSurface(int nu, int nv, int p = 3, int q = 3);
+
+  int nu() const { return nu_; }
+  int nv() const { return nv_; }
+  int degree_u() const { return p_; }
+  int degree_v() const { return q_; }
+  const std::vector<double>& knots_u() const { return knots_u_; }
+  const std::vector<double>& knots_v() const { return knots_v_; }
+
+  /// Control point (i, j), i < nu, j < nv.
+  Eigen::Vector3d& control(int i, int j) { return control_[static_cast<std::size_t>(i + nu_ * j)]; }
+  const Eigen::Vector3d& control(int i, int j) const {
+    return control_[static_cast<std::size_t>(i + nu_ * j)];
+  }
+
+  Eigen::Vector3d point(double u, double v) const;
+  /// Point and first derivatives.
+  void derivatives(double u, double v, Eigen::Vector3d& s, Eigen::Vector3d& su,
+                   Eigen::Vector3d& sv) const;
+
+  /// The nonzero basis functions at u: first index and p + 1 values (and their
+  /// derivatives when `ders` is given).
+  static int basis(const std::vector<double>& knots, int degree, int count, double t,
+                   std::vector<double>& values, std::vector<double>* ders = nullptr);
+
+ private:
+  int nu_, nv_, p_, q_;
+  std::vector<double> knots_u_, knots_v_;
+  std::vector<Eigen::Vector3d> control_;
+};
+
+}  // namespace valvesim::preprocess

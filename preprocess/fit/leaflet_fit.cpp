@@ -1,0 +1,397 @@
+#include "preprocess/fit/leaflet_fit.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "common/core/error.hpp"
+
+namespace valvesim::preprocess {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// The leaflet's boundary curves in top view: attachment line A(u) and free edge F(u).
+class TopView {
+ public:
+  TopView(const std::vector<AttachmentSample>& attachment, const Eigen::Vector3d& c1,
+          const Eigen::Vector3d& c2, const Eigen::Vector2d& coaptation)
+      : c1_(c1.head<2>()), c2_(c2.head<2>()), p_(coaptation) {
+    // Unwrapped angles: the samples increase; the commissures bracket them.
+    double previous = attachment.empty() ? std::atan2(c1.y(), c1.x()) : attachment.front().theta;
+    for (const auto& s : attachment) {
+      double t = s.theta;
+      while (t < previous - kPi) t += 2 * kPi;
+      while (t > previous + kPi) t -= 2 * kPi;
+      theta_.push_back(t);
+      radius_.push_back(s.radius);
+      previous = t;
+    }
+    // The commissures' angles, each unwrapped to the nearest of the line's ends (a sample
+    // may lie a little beyond a commissure's angle); samples outside them are dropped.
+    theta1_ = std::atan2(c1.y(), c1.x());
+    theta2_ = std::atan2(c2.y(), c2.x());
+    if (!theta_.empty()) {
+      while (theta1_ > theta_.front() + kPi) theta1_ -= 2 * kPi;
+      while (theta1_ < theta_.front() - kPi) theta1_ += 2 * kPi;
+      while (theta2_ > theta_.back() + kPi) theta2_ -= 2 * kPi;
+      while (theta2_ < theta_.back() - kPi) theta2_ += 2 * kPi;
+    }
+    while (theta2_ <= theta1_) theta2_ += 2 * kPi;
+    std::vector<double> kept_theta, kept_radius;
+    for (std::size_t i = 0; i < theta_.size(); ++i) {
+      if (theta_[i] > theta1_ && theta_[i] < theta2_) {
+        kept_theta.push_back(theta_[i]);
+        kept_radius.push_back(radius_[i]);
+      }
+    }
+    theta_ = std::move(kept_theta);
+    radius_ = std::move(kept_radius);
+    theta_.insert(theta_.begin(), theta1_);
+    radius_.insert(radius_.begin(), c1_.norm());
+    theta_.push_back(theta2_);
+    radius_.push_back(c2_.norm());
+    l1_ = (p_ - c1_).norm();
+    l2_ = (c2_ - p_).norm();
+  }
+
+  Eigen::Vector2d attachment(double u) const {
+    const double t = theta1_ + std::clamp(u, 0.0, 1.0) * (theta2_ - theta1_);
+    const auto it = std::upper_bound(theta_.begin(), theta_.end(), t);
+    const std::size_t k = std::clamp<std::size_t>(static_cast<std::size_t>(it - theta_.begin()), 1,
+                                                  theta_.size() - 1);
+    const double w = (t - theta_[k - 1]) / std::max(theta_[k] - theta_[k - 1], 1e-12);
+    const double r = (1 - w) * radius_[k - 1] + w * radius_[k];
+    return {r * std::cos(t), r * std::sin(t)};
+  }
+  Eigen::Vector2d free_edge(double u) const {
+    const double l = std::clamp(u, 0.0, 1.0) * (l1_ + l2_);
+    if (l <= l1_) return c1_ + (l1_ > 0 ? l / l1_ : 0.0) * (p_ - c1_);
+    return p_ + (l2_ > 0 ? (l - l1_) / l2_ : 1.0) * (c2_ - p_);
+  }
+  Eigen::Vector2d map(double u, double v) const {
+    return (1.0 - v) * attachment(u) + v * free_edge(u);
+  }
+  /// u of an attachment sample's angle (unwrapped next to the leaflet's range).
+  double u_of(double theta) const {
+    const double mid = 0.5 * (theta1_ + theta2_);
+    while (theta < mid - kPi) theta += 2 * kPi;
+    while (theta > mid + kPi) theta -= 2 * kPi;
+    return (theta - theta1_) / (theta2_ - theta1_);
+  }
+
+ private:
+  Eigen::Vector2d c1_, c2_, p_;
+  std::vector<double> theta_, radius_;
+  double theta1_ = 0.0, theta2_ = 0.0, l1_ = 0.0, l2_ = 0.0;
+};
+
+// (u, v) of a top-view point: the nearest node of a grid of the map, then Newton.
+std::vector<Eigen::Vector2d> initial_parameters(const Eigen::Matrix3Xd& points,
+                                                const TopView& top) {
+  const int gu = 160, gv = 60;
+  std::vector<Eigen::Vector2d> nodes, params;
+  for (int j = 0; j <= gv; ++j) {
+    for (int i = 0; i <= gu; ++i) {
+      const Eigen::Vector2d uv(static_cast<double>(i) / gu, static_cast<double>(j) / gv);
+      params.push_back(uv);
+      nodes.push_back(top.map(uv.x(), uv.y()));
+    }
+  }
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(static_cast<std::size_t>(points.cols()));
+  for (Eigen::Index k = 0; k < points.cols(); ++k) {
+    const Eigen::Vector2d p = points.col(k).head<2>();
+    std::size_t best = 0;
+    double best_d = 1e300;
+    for (std::size_t n = 0; n < nodes.size(); ++n) {
+      const double d = (nodes[n] - p).squaredNorm();
+      if (d < best_d) {
+        best_d = d;
+        best = n;
+      }
+    }
+    Eigen::Vector2d uv = params[best];
+    for (int it = 0; it < 6; ++it) {
+      const double h = 1e-5;
+      const Eigen::Vector2d f = top.map(uv.x(), uv.y()) - p;
+      Eigen::Matrix2d j;
+      j.col(0) = (top.map(uv.x() + h, uv.y()) - top.map(uv.x() - h, uv.y())) / (2 * h);
+      j.col(1) = (top.map(uv.x(), uv.y() + h) - top.map(uv.x(), uv.y() - h)) / (2 * h);
+      if (std::abs(j.determinant()) < 1e-12) break;
+      uv -= j.inverse() * f;
+      uv = uv.cwiseMax(0.0).cwiseMin(1.0);
+    }
+    out.push_back(uv);
+  }
+  return out;
+}
+
+// Unknowns: the interior control points (i = 1 .. nu-2, all j), then the two collapsed
+// columns (u = 0, u = 1), each one point.
+struct Unknowns {
+  int nu, nv;
+  int count() const { return (nu - 2) * nv + 2; }
+  int index(int i, int j) const {
+    if (i == 0) return count() - 2;
+    if (i == nu - 1) return count() - 1;
+    return (i - 1) + (nu - 2) * j;
+  }
+};
+
+// Boundary conditions of the fit, as penalties: the attachment line (v = 0) on the wall
+// where the valve frame found it, the free edge (v = 1) in top view on the coaptation
+// lines, the collapsed columns at the commissures. Without them noise spreads the points'
+// outline, and the patch with it, by about sigma all round (+10 % area at 0.3 mm).
+struct Boundary {
+  std::vector<std::pair<double, Eigen::Vector3d>> attachment;  // (u, point)
+  std::vector<std::pair<double, Eigen::Vector2d>> free_edge;   // (u, top-view point)
+  Eigen::Vector3d c1, c2;
+};
+
+void fit_control_points(BSplineSurface& s, const Eigen::Matrix3Xd& points,
+                        const std::vector<Eigen::Vector2d>& uv, double smoothing,
+                        const Boundary& boundary) {
+  const Unknowns x{s.nu(), s.nv()};
+  const int m = x.count();
+  Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(m, m);
+  Eigen::MatrixXd atb = Eigen::MatrixXd::Zero(m, 3);
+  std::vector<double> bu, bv;
+  std::vector<std::pair<int, double>> row;
+  auto basis_row = [&](double u, double v) {
+    const int iu = BSplineSurface::basis(s.knots_u(), s.degree_u(), s.nu(), u, bu);
+    const int iv = BSplineSurface::basis(s.knots_v(), s.degree_v(), s.nv(), v, bv);
+    row.clear();
+    for (int b = 0; b <= s.degree_v(); ++b) {
+      for (int a = 0; a <= s.degree_u(); ++a) {
+        row.emplace_back(x.index(iu + a, iv + b),
+                         bu[static_cast<std::size_t>(a)] * bv[static_cast<std::size_t>(b)]);
+      }
+    }
+  };
+  auto add_row = [&](Eigen::MatrixXd& normal, Eigen::MatrixXd& rhs, double weight,
+                     const Eigen::RowVectorXd& target) {
+    for (const auto& [r, wr] : row) {
+      rhs.row(r) += weight * wr * target;
+      for (const auto& [c, wc] : row) normal(r, c) += weight * wr * wc;
+    }
+  };
+  for (Eigen::Index k = 0; k < points.cols(); ++k) {
+    basis_row(uv[static_cast<std::size_t>(k)].x(), uv[static_cast<std::size_t>(k)].y());
+    add_row(ata, atb, 1.0, points.col(k).transpose());
+  }
+  const double n = static_cast<double>(points.cols());
+  // The attachment line, all three coordinates: together as strong as a fifth of the points.
+  if (!boundary.attachment.empty()) {
+    const double w = 0.2 * n / static_cast<double>(boundary.attachment.size());
+    for (const auto& [u, a] : boundary.attachment) {
+      basis_row(u, 0.0);
+      add_row(ata, atb, w, a.transpose());
+    }
+  }
+  // Smoothing: second differences of the control net along u and along v.
+  const double lambda = smoothing * n;
+  auto add_stencil = [&](int a, int b, int c) {
+    const int idx[3] = {a, b, c};
+    const double w[3] = {1.0, -2.0, 1.0};
+    for (int p = 0; p < 3; ++p) {
+      for (int q = 0; q < 3; ++q) ata(idx[p], idx[q]) += lambda * w[p] * w[q];
+    }
+  };
+  for (int j = 0; j < s.nv(); ++j) {
+    for (int i = 1; i + 1 < s.nu(); ++i)
+      add_stencil(x.index(i - 1, j), x.index(i, j), x.index(i + 1, j));
+  }
+  for (int i = 1; i + 1 < s.nu(); ++i) {
+    for (int j = 1; j + 1 < s.nv(); ++j)
+      add_stencil(x.index(i, j - 1), x.index(i, j), x.index(i, j + 1));
+  }
+  // The collapsed columns at the commissures (few points lie near a commissure, none in a
+  // missing patch there): as strong as a tenth of the points each.
+  const double corner = 0.1 * n;
+  ata(m - 2, m - 2) += corner;
+  atb.row(m - 2) += corner * boundary.c1.transpose();
+  ata(m - 1, m - 1) += corner;
+  atb.row(m - 1) += corner * boundary.c2.transpose();
+  // x and y also get the free edge in top view; z does not.
+  Eigen::MatrixXd ata_xy = ata, atb_xy = atb;
+  if (!boundary.free_edge.empty()) {
+    const double w = 0.2 * n / static_cast<double>(boundary.free_edge.size());
+    for (const auto& [u, f] : boundary.free_edge) {
+      basis_row(u, 1.0);
+      Eigen::RowVector3d target(f.x(), f.y(), 0.0);
+      add_row(ata_xy, atb_xy, w, target);
+    }
+  }
+  ata.diagonal().array() += 1e-10 * (ata.diagonal().maxCoeff() + 1.0);
+  ata_xy.diagonal().array() += 1e-10 * (ata_xy.diagonal().maxCoeff() + 1.0);
+  const Eigen::MatrixXd solution_z = ata.ldlt().solve(atb);
+  const Eigen::MatrixXd solution_xy = ata_xy.ldlt().solve(atb_xy);
+  for (int j = 0; j < s.nv(); ++j) {
+    for (int i = 0; i < s.nu(); ++i) {
+      const int r = x.index(i, j);
+      s.control(i, j) = Eigen::Vector3d(solution_xy(r, 0), solution_xy(r, 1), solution_z(r, 2));
+    }
+  }
+}
+
+// Closest point on the patch (Gauss-Newton from the current parameters).
+Eigen::Vector2d project(const BSplineSurface& s, const Eigen::Vector3d& x, Eigen::Vector2d uv) {
+  for (int it = 0; it < 8; ++it) {
+    Eigen::Vector3d p, su, sv;
+    s.derivatives(uv.x(), uv.y(), p, su, sv);
+    Eigen::Matrix<double, 3, 2> j;
+    j << su, sv;
+    Eigen::Matrix2d n = j.transpose() * j;
+    n.diagonal().array() += 1e-9 * (n.trace() + 1e-12);
+    const Eigen::Vector2d step = -n.ldlt().solve(j.transpose() * (p - x));
+    uv = (uv + step).cwiseMax(0.0).cwiseMin(1.0);
+    if (step.norm() < 1e-10) break;
+  }
+  return uv;
+}
+
+}  // namespace
+
+LeafletSurfaceFit fit_leaflet_surface(const std::string& leaflet, const Eigen::Matrix3Xd& points,
+                                      const std::vector<AttachmentSample>& attachment,
+                                      const Eigen::Vector3d& c1, const Eigen::Vector3d& c2,
+                                      const Eigen::Vector2d& coaptation,
+                                      const LeafletFitParameters& p) {
+  LeafletSurfaceFit fit;
+  fit.leaflet = leaflet;
+  fit.surface = BSplineSurface(p.control_u, p.control_v);
+  fit.points = static_cast<std::size_t>(points.cols());
+  if (points.cols() < 3 * p.control_u * p.control_v) {
+    ErrorContext where;
+    where.field = "leaflet-" + leaflet;
+    throw Error("has " + std::to_string(points.cols()) + " points, too few for a " +
+                    std::to_string(p.control_u) + " x " + std::to_string(p.control_v) +
+                    " control-point patch",
+                where,
+                "check the leaflet's label; at 0.5 mm spacing a leaflet has 1000-1600 points");
+  }
+  const TopView top(attachment, c1, c2, coaptation);
+  std::vector<Eigen::Vector2d> uv = initial_parameters(points, top);
+  Boundary boundary;
+  boundary.c1 = c1;
+  boundary.c2 = c2;
+  for (const AttachmentSample& a : attachment) {
+    const double u = top.u_of(a.theta);
+    if (u <= 0.0 || u >= 1.0) continue;
+    boundary.attachment.emplace_back(
+        u, Eigen::Vector3d(a.radius * std::cos(a.theta), a.radius * std::sin(a.theta), a.height));
+  }
+  // The free edge on the coaptation lines, but not within 3 mm of the coaptation point,
+  // where a closed free edge rounds the corner between the two lines (the nodule).
+  for (int i = 1; i < 40; ++i) {
+    const double u = i / 40.0;
+    const Eigen::Vector2d f = top.free_edge(u);
+    if ((f - coaptation).norm() < 3.0) continue;
+    // Closed leaflets touch along the line, so their mid-surfaces end half a thickness short
+    // of it: move the target that far toward the leaflet's own wall.
+    const Eigen::Vector2d inward = (top.attachment(u) - f).normalized();
+    boundary.free_edge.emplace_back(u, f + p.free_edge_inset * inward);
+  }
+  for (int round = 0; round < p.iterations; ++round) {
+    fit_control_points(fit.surface, points, uv, p.smoothing, boundary);
+    for (Eigen::Index k = 0; k < points.cols(); ++k) {
+      uv[static_cast<std::size_t>(k)] =
+          project(fit.surface, points.col(k), uv[static_cast<std::size_t>(k)]);
+    }
+  }
+  double sum = 0.0;
+  for (Eigen::Index k = 0; k < points.cols(); ++k) {
+    const auto& q = uv[static_cast<std::size_t>(k)];
+    const double d = (fit.surface.point(q.x(), q.y()) - points.col(k)).norm();
+    sum += d * d;
+    fit.max_residual = std::max(fit.max_residual, d);
+  }
+  fit.rms_residual = std::sqrt(sum / static_cast<double>(points.cols()));
+  return fit;
+}
+
+std::vector<LeafletSurfaceFit> fit_leaflet_surfaces(const ValveFrame& frame,
+                                                    const std::vector<LeafletPoints>& leaflets,
+                                                    const LeafletFitParameters& parameters) {
+  auto commissure = [&](const std::string& a, const std::string& b) -> const NamedPoint* {
+    for (const NamedPoint& c : frame.commissures) {
+      if (c.name == "commissure-" + a + "-" + b) return &c;
+    }
+    return nullptr;
+  };
+  std::vector<Eigen::Matrix3Xd> local;
+  for (const LeafletPoints& l : leaflets) {
+    Eigen::Matrix3Xd m(3, l.points.cols());
+    for (Eigen::Index i = 0; i < l.points.cols(); ++i) m.col(i) = frame.to_frame(l.points.col(i));
+    local.push_back(std::move(m));
+  }
+  // The coaptation point (top view, frame).
+  Eigen::Vector2d coaptation = Eigen::Vector2d::Zero();
+  if (leaflets.size() == 2) {
+    coaptation = 0.5 * (frame.to_frame(frame.commissures[0].position).head<2>() +
+                        frame.to_frame(frame.commissures[1].position).head<2>());
+  } else {
+    for (const Eigen::Matrix3Xd& m : local) {
+      std::vector<std::pair<double, Eigen::Index>> radius;
+      for (Eigen::Index i = 0; i < m.cols(); ++i) radius.emplace_back(m.col(i).head<2>().norm(), i);
+      const std::size_t n = std::min<std::size_t>(10, radius.size());
+      std::partial_sort(radius.begin(), radius.begin() + static_cast<std::ptrdiff_t>(n),
+                        radius.end());
+      Eigen::Vector2d inner = Eigen::Vector2d::Zero();
+      for (std::size_t i = 0; i < n; ++i) inner += m.col(radius[i].second).head<2>();
+      coaptation += inner / static_cast<double>(n);
+    }
+    coaptation /= static_cast<double>(local.size());
+  }
+  std::vector<LeafletSurfaceFit> out;
+  for (std::size_t k = 0; k < leaflets.size(); ++k) {
+    const std::string& name = leaflets[k].name;
+    const NamedPoint* c1 = nullptr;
+    const NamedPoint* c2 = nullptr;
+    for (const LeafletPoints& other : leaflets) {
+      if (other.name == name) continue;
+      if (const NamedPoint* c = commissure(other.name, name)) c1 = c;
+      if (const NamedPoint* c = commissure(name, other.name)) c2 = c;
+    }
+    const auto att = std::find_if(frame.attachment.begin(), frame.attachment.end(),
+                                  [&](const auto& a) { return a.leaflet == name; });
+    if (c1 == nullptr || c2 == nullptr || att == frame.attachment.end()) {
+      ErrorContext where;
+      where.field = "leaflet-" + name;
+      throw Error("has no commissures or attachment line in the valve frame", where,
+                  "check that the frame was found for these leaflets");
+    }
+    out.push_back(fit_leaflet_surface(name, local[k], att->samples, frame.to_frame(c1->position),
+                                      frame.to_frame(c2->position), coaptation, parameters));
+  }
+  return out;
+}
+
+double surface_area(const BSplineSurface& s) {
+  // Gauss-Legendre, 4 points per cell of a 16 x 16 grid.
+  const double g[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
+                       0.8611363115940526};
+  const double w[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
+                       0.3478548451374538};
+  const int cells = 16;
+  const double h = 1.0 / cells;
+  double area = 0.0;
+  for (int cu = 0; cu < cells; ++cu) {
+    for (int cv = 0; cv < cells; ++cv) {
+      for (int a = 0; a < 4; ++a) {
+        for (int b = 0; b < 4; ++b) {
+          const double u = (cu + 0.5 * (1 + g[a])) * h, v = (cv + 0.5 * (1 + g[b])) * h;
+          Eigen::Vector3d p, su, sv;
+          s.derivatives(u, v, p, su, sv);
+          area += w[a] * w[b] * 0.25 * h * h * su.cross(sv).norm();
+        }
+      }
+    }
+  }
+  return area;
+}
+
+}  // namespace valvesim::preprocess

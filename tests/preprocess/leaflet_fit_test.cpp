@@ -1,0 +1,111 @@
+// B-spline patches (bspline_surface.hpp) and the leaflet fit (leaflet_fit.hpp).
+#include "preprocess/fit/leaflet_fit.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "preprocess/clean/point_cloud_cleaning.hpp"
+#include "preprocess/frame/valve_frame.hpp"
+#include "preprocess/synth/synthetic_cloud.hpp"
+#include "preprocess/synth/valve_anatomy.hpp"
+#include "preprocess/verify/surface_distance.hpp"
+
+namespace valvesim::preprocess {
+namespace {
+
+// The basis functions sum to one and their derivatives match finite differences.
+TEST(BSplineSurface, BasisIsAPartitionOfUnityWithConsistentDerivatives) {
+  const BSplineSurface s(9, 6);
+  std::vector<double> values, ders, plus, minus;
+  for (double t : {0.0, 0.03, 0.2, 0.5, 0.77, 0.999, 1.0}) {
+    const int first = BSplineSurface::basis(s.knots_u(), 3, 9, t, values, &ders);
+    double sum = 0.0;
+    for (double v : values) sum += v;
+    EXPECT_NEAR(sum, 1.0, 1e-14) << t;
+    if (t <= 0.0 || t >= 1.0) continue;
+    const double h = 1e-6;
+    const int fp = BSplineSurface::basis(s.knots_u(), 3, 9, t + h, plus);
+    const int fm = BSplineSurface::basis(s.knots_u(), 3, 9, t - h, minus);
+    if (fp != first || fm != first) continue;  // across a knot
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_NEAR(ders[k], (plus[k] - minus[k]) / (2 * h), 1e-6) << t << " " << k;
+    }
+  }
+}
+
+// Control points on an affine image of their Greville abscissae reproduce that plane
+// exactly (linear precision), and the corners are interpolated.
+TEST(BSplineSurface, ReproducesAPlaneAndInterpolatesCorners) {
+  BSplineSurface s(7, 5);
+  auto greville = [](const std::vector<double>& k, int i) {
+    return (k[i + 1] + k[i + 2] + k[i + 3]) / 3.0;
+  };
+  const Eigen::Vector3d o(1, 2, 3), a(4, 0, 1), b(0, 2, -1);
+  for (int j = 0; j < 5; ++j) {
+    for (int i = 0; i < 7; ++i) {
+      s.control(i, j) = o + greville(s.knots_u(), i) * a + greville(s.knots_v(), j) * b;
+    }
+  }
+  for (double u : {0.0, 0.31, 0.5, 1.0}) {
+    for (double v : {0.0, 0.12, 0.9, 1.0}) {
+      EXPECT_LT((s.point(u, v) - (o + u * a + v * b)).norm(), 1e-12);
+      Eigen::Vector3d p, su, sv;
+      s.derivatives(u, v, p, su, sv);
+      EXPECT_LT((su - a).norm(), 1e-10);
+      EXPECT_LT((sv - b).norm(), 1e-10);
+    }
+  }
+  EXPECT_LT((s.point(1, 1) - s.control(6, 4)).norm(), 1e-14);
+  EXPECT_NEAR(surface_area(s), a.cross(b).norm(), 1e-10);
+}
+
+// On a clean cloud (no noise, outliers or gaps) the fitted leaflets follow the true
+// mid-surfaces far inside the 0.15 mm RMS for noisy clouds.
+TEST(LeafletFit, CleanCloudGivesTheTrueLeaflets) {
+  const synth::ValveAnatomy anatomy(synth::AnatomyParameters{});
+  synth::CloudParameters p;
+  p.noise_sigma = 0.0;
+  p.outlier_fraction = 0.0;
+  p.missing_patches = 0;
+  p.pose = synth::PoseMode::identity;
+  const synth::SyntheticCloud cloud = synth::make_synthetic_cloud(anatomy, p);
+  std::vector<std::vector<Eigen::Vector3d>> by(cloud.label_names.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    by[static_cast<std::size_t>(cloud.labels[i])].push_back(
+        cloud.points.col(static_cast<Eigen::Index>(i)));
+  }
+  std::vector<CleanedStructure> cleaned;
+  for (std::size_t s = 0; s < by.size(); ++s) {
+    Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(by[s].size()));
+    for (std::size_t i = 0; i < by[s].size(); ++i) m.col(static_cast<Eigen::Index>(i)) = by[s][i];
+    cleaned.push_back(clean_structure(cloud.label_names[s], m, CleaningParameters{}));
+  }
+  std::vector<LeafletPoints> leaflets;
+  for (int k = 0; k < anatomy.num_leaflets(); ++k) {
+    leaflets.push_back({anatomy.leaflet_name(k), cleaned[static_cast<std::size_t>(k) + 1].points});
+  }
+  const ValveFrame frame = find_valve_frame(cleaned[0].points, cleaned[0].normals, leaflets);
+  const std::vector<LeafletSurfaceFit> fits = fit_leaflet_surfaces(frame, leaflets);
+  ASSERT_EQ(fits.size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    const SurfaceDistance to_truth(anatomy.leaflet_mesh(k, 200, 100).surface);
+    double sum = 0.0;
+    int n = 0;
+    for (int i = 1; i < 40; ++i) {
+      for (int j = 1; j < 20; ++j) {
+        const double d = to_truth(
+            frame.from_frame(fits[static_cast<std::size_t>(k)].surface.point(i / 40.0, j / 20.0)));
+        sum += d * d;
+        ++n;
+      }
+    }
+    EXPECT_LT(std::sqrt(sum / n), 0.05) << fits[static_cast<std::size_t>(k)].leaflet;
+    EXPECT_LT(fits[static_cast<std::size_t>(k)].rms_residual, 0.1);
+    EXPECT_EQ(fits[static_cast<std::size_t>(k)].leaflet, anatomy.leaflet_name(k));
+  }
+}
+
+}  // namespace
+}  // namespace valvesim::preprocess
