@@ -259,16 +259,24 @@ LeafletSurfaceFit fit_leaflet_surface(const std::string& leaflet, const Eigen::M
                                       const std::vector<AttachmentSample>& attachment,
                                       const Eigen::Vector3d& c1, const Eigen::Vector3d& c2,
                                       const Eigen::Vector2d& coaptation,
-                                      const LeafletFitParameters& p) {
+                                      const LeafletFitParameters& p0) {
+  // Control points along the free edge in proportion to the leaflet's span between its
+  // commissures (a bicuspid conjoint cusp spans up to 240 deg).
+  const LeafletFitParameters& p = p0;
+  double span = std::atan2(c2.y(), c2.x()) - std::atan2(c1.y(), c1.x());
+  while (span <= 0.0) span += 2 * kPi;
+  const int control_u =
+      std::max(p.control_v,
+               static_cast<int>(std::lround(p.control_u_per_120_deg * span / (2.0 * kPi / 3.0))));
   LeafletSurfaceFit fit;
   fit.leaflet = leaflet;
-  fit.surface = BSplineSurface(p.control_u, p.control_v);
+  fit.surface = BSplineSurface(control_u, p.control_v);
   fit.points = static_cast<std::size_t>(points.cols());
-  if (points.cols() < 3 * p.control_u * p.control_v) {
+  if (points.cols() < 3 * control_u * p.control_v) {
     ErrorContext where;
     where.field = "leaflet-" + leaflet;
     throw Error("has " + std::to_string(points.cols()) + " points, too few for a " +
-                    std::to_string(p.control_u) + " x " + std::to_string(p.control_v) +
+                    std::to_string(control_u) + " x " + std::to_string(p.control_v) +
                     " control-point patch",
                 where,
                 "check the leaflet's label; at 0.5 mm spacing a leaflet has 1000-1600 points");

@@ -8,7 +8,8 @@
 // top view, the ruled map (1 - v) A(u) + v F(u) between the attachment line A found by the
 // valve frame and the free edge F (in top view: straight from a commissure to the
 // coaptation point and on to the other commissure). Then, `iterations` times:
-//  - the patch is fitted: its control points minimise
+//  - the patch (10 control points per 120 deg of span along u, 6 along v) is fitted: its
+//    control points minimise
 //        sum_k |S(u_k, v_k) - x_k|^2 + lambda N sum |second differences of the control net|^2
 //    with the columns u = 0 and u = 1 each collapsed to one point (the commissures, fitted
 //    too: the patch is a lune with its corners at the commissures);
@@ -25,8 +26,10 @@
 namespace valvesim::preprocess {
 
 struct LeafletFitParameters {
-  int control_u = 14;       ///< control points along the free edge
-  int control_v = 8;        ///< control points from the wall to the free edge
+  /// Control points along the free edge per 120 deg of the leaflet's span between its
+  /// commissures (10 for a tricuspid leaflet, 17 for a 200-deg conjoint cusp).
+  double control_u_per_120_deg = 10.0;
+  int control_v = 6;        ///< control points from the wall to the free edge
   double smoothing = 1e-4;  ///< lambda: weight of the control net's second differences
   int iterations = 4;       ///< fit / parameter-correction rounds
   /// How far short of the coaptation line the free edge's mid-surface ends: half the

@@ -42,4 +42,9 @@ double SurfaceDistance::operator()(const Eigen::Vector3d& x) const {
   return std::sqrt(tree_->tree.squared_distance(Kernel::Point_3(x.x(), x.y(), x.z())));
 }
 
+Eigen::Vector3d SurfaceDistance::closest(const Eigen::Vector3d& x) const {
+  const auto c = tree_->tree.closest_point(Kernel::Point_3(x.x(), x.y(), x.z()));
+  return {c.x(), c.y(), c.z()};
+}
+
 }  // namespace valvesim::preprocess

@@ -17,6 +17,8 @@ class SurfaceDistance {
 
   /// Distance from x to the nearest point of the surface.
   double operator()(const Eigen::Vector3d& x) const;
+  /// The nearest point of the surface.
+  Eigen::Vector3d closest(const Eigen::Vector3d& x) const;
 
  private:
   struct Tree;
