@@ -7,6 +7,7 @@ add_library(valvesim_preprocess
   fit/bspline_surface.cpp
   fit/leaflet_fit.cpp
   frame/valve_frame.cpp
+  io/markups_file.cpp
   io/point_cloud_file.cpp
   patient_file.cpp
   preprocess_stage.cpp

@@ -1,7 +1,6 @@
 #include "preprocess/preprocess_stage.hpp"
 
 #include <yaml-cpp/yaml.h>
-#include <nlohmann/json.hpp>
 
 #include <fmt/format.h>
 
@@ -13,6 +12,7 @@
 #include "common/core/log.hpp"
 #include "common/io/atomic_file.hpp"
 #include "common/mesh/surface_mesh.hpp"
+#include "preprocess/io/markups_file.hpp"
 #include "preprocess/io/point_cloud_file.hpp"
 #include "valvesim/version.hpp"
 
@@ -22,12 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-YAML::Node vec(const Eigen::Vector3d& x) {
-  YAML::Node n(YAML::NodeType::Sequence);
-  for (int i = 0; i < 3; ++i) n.push_back(x[i]);
-  n.SetStyle(YAML::EmitterStyle::Flow);
-  return n;
-}
+YAML::Node vec(const Eigen::Vector3d& x) { return yaml_vector(x); }
 
 PreprocessResult run_preprocess_steps(const PreprocessInput& input,
                                       const CleaningParameters& cleaning);
@@ -240,25 +235,12 @@ void write_geometry(const fs::path& folder, const PreprocessInput& input,
     out << root;
     io::write_text_atomic(staging / "frame.yaml", std::string(out.c_str()) + "\n");
 
-    nlohmann::json points = nlohmann::json::array();
-    auto add = [&](const NamedPoint& p) {
-      points.push_back(
-          {{"label", p.name}, {"position", {p.position.x(), p.position.y(), p.position.z()}}});
-    };
-    for (const NamedPoint& c : f.commissures) add(c);
-    for (const NamedPoint& n : f.nadirs) add(n);
-    add({"annulus-centre", f.annulus_centre});
-    if (f.stj_found) add({"stj-centre", f.stj_centre});
-    const nlohmann::json doc = {
-        {"@schema",
-         "https://raw.githubusercontent.com/slicer/slicer/master/Modules/Loadable/Markups/"
-         "Resources/Schema/markups-schema-v1.0.3.json#"},
-        {"markups",
-         {{{"type", "Fiducial"},
-           {"coordinateSystem", "LPS"},
-           {"coordinateUnits", "mm"},
-           {"controlPoints", points}}}}};
-    io::write_text_atomic(staging / "landmarks.mrk.json", doc.dump(2) + "\n");
+    std::vector<std::pair<std::string, Eigen::Vector3d>> points;
+    for (const NamedPoint& c : f.commissures) points.emplace_back(c.name, c.position);
+    for (const NamedPoint& n : f.nadirs) points.emplace_back(n.name, n.position);
+    points.emplace_back("annulus-centre", f.annulus_centre);
+    if (f.stj_found) points.emplace_back("stj-centre", f.stj_centre);
+    write_markups(staging / "landmarks.mrk.json", points);
 
     // The fitted leaflet patches for ParaView (patient frame), cell data "label".
     mesh::SurfaceMesh all;

@@ -1,7 +1,6 @@
 #include "preprocess/synth/synthetic_patient.hpp"
 
 #include <yaml-cpp/yaml.h>
-#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <numbers>
@@ -12,6 +11,7 @@
 #include "common/io/unstructured_grid.hpp"
 #include "common/io/vtu_writer.hpp"
 #include "common/mesh/surface_mesh.hpp"
+#include "preprocess/io/markups_file.hpp"
 #include "preprocess/io/point_cloud_file.hpp"
 #include "valvesim/version.hpp"
 
@@ -21,12 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-YAML::Node vec(const Eigen::Vector3d& x) {
-  YAML::Node n(YAML::NodeType::Sequence);
-  for (int i = 0; i < 3; ++i) n.push_back(x[i]);
-  n.SetStyle(YAML::EmitterStyle::Flow);
-  return n;
-}
+YAML::Node vec(const Eigen::Vector3d& x) { return preprocess::yaml_vector(x); }
 
 mesh::SurfaceMesh posed(const mesh::SurfaceMesh& surface, const Pose& pose) {
   mesh::SurfaceMesh out = surface;
@@ -90,21 +85,9 @@ void write_truth_yaml(const fs::path& path, const SynthSpec& spec, const ValveAn
 }
 
 void write_landmarks_json(const fs::path& path, const ValveAnatomy& anatomy, const Pose& pose) {
-  nlohmann::json points = nlohmann::json::array();
-  for (const Landmark& l : anatomy.landmarks()) {
-    const Eigen::Vector3d x = pose.apply(l.position);
-    points.push_back({{"label", l.name}, {"position", {x.x(), x.y(), x.z()}}});
-  }
-  nlohmann::json doc = {
-      {"@schema",
-       "https://raw.githubusercontent.com/slicer/slicer/master/Modules/Loadable/Markups/"
-       "Resources/Schema/markups-schema-v1.0.3.json#"},
-      {"markups",
-       {{{"type", "Fiducial"},
-         {"coordinateSystem", "LPS"},
-         {"coordinateUnits", "mm"},
-         {"controlPoints", points}}}}};
-  io::write_text_atomic(path, doc.dump(2) + "\n");
+  std::vector<std::pair<std::string, Eigen::Vector3d>> points;
+  for (const Landmark& l : anatomy.landmarks()) points.emplace_back(l.name, pose.apply(l.position));
+  preprocess::write_markups(path, points);
 }
 
 void write_patient_yaml(const fs::path& path, const SynthSpec& spec, const ValveAnatomy& anatomy,

@@ -131,9 +131,10 @@ LandmarkErrors measure(const std::filesystem::path& spec_file, long seed) {
         if (d > worst) {
           worst = d;
           const Eigen::Vector3d a = x, b = f.to_frame(to_truth.closest(to_patient(x)));
-          worst_where = fmt::format("fit (u, v) = ({:.3f}, {:.3f}): fit ({:.2f} {:.2f} {:.2f}), "
-                                    "truth ({:.2f} {:.2f} {:.2f}) in the frame",
-                                    u, v, a.x(), a.y(), a.z(), b.x(), b.y(), b.z());
+          worst_where = fmt::format(
+              "fit (u, v) = ({:.3f}, {:.3f}): fit ({:.2f} {:.2f} {:.2f}), "
+              "truth ({:.2f} {:.2f} {:.2f}) in the frame",
+              u, v, a.x(), a.y(), a.z(), b.x(), b.y(), b.z());
         }
       }
     }

@@ -11,6 +11,7 @@
 #include "preprocess/synth/synthetic_cloud.hpp"
 #include "preprocess/synth/valve_anatomy.hpp"
 #include "preprocess/verify/surface_distance.hpp"
+#include "tests/preprocess/synthetic_input.hpp"
 
 namespace valvesim::preprocess {
 namespace {
@@ -71,17 +72,7 @@ TEST(LeafletFit, CleanCloudGivesTheTrueLeaflets) {
   p.missing_patches = 0;
   p.pose = synth::PoseMode::identity;
   const synth::SyntheticCloud cloud = synth::make_synthetic_cloud(anatomy, p);
-  std::vector<std::vector<Eigen::Vector3d>> by(cloud.label_names.size());
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    by[static_cast<std::size_t>(cloud.labels[i])].push_back(
-        cloud.points.col(static_cast<Eigen::Index>(i)));
-  }
-  std::vector<CleanedStructure> cleaned;
-  for (std::size_t s = 0; s < by.size(); ++s) {
-    Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(by[s].size()));
-    for (std::size_t i = 0; i < by[s].size(); ++i) m.col(static_cast<Eigen::Index>(i)) = by[s][i];
-    cleaned.push_back(clean_structure(cloud.label_names[s], m, CleaningParameters{}));
-  }
+  const std::vector<CleanedStructure> cleaned = testing::cleaned_structures(cloud);
   std::vector<LeafletPoints> leaflets;
   for (int k = 0; k < anatomy.num_leaflets(); ++k) {
     leaflets.push_back({anatomy.leaflet_name(k), cleaned[static_cast<std::size_t>(k) + 1].points});

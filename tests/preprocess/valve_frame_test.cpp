@@ -12,6 +12,7 @@
 #include "preprocess/clean/point_cloud_cleaning.hpp"
 #include "preprocess/synth/synthetic_cloud.hpp"
 #include "preprocess/synth/valve_anatomy.hpp"
+#include "tests/preprocess/synthetic_input.hpp"
 
 namespace valvesim::preprocess {
 namespace {
@@ -25,20 +26,10 @@ struct Prepared {
 Prepared prepare(const synth::ValveAnatomy& anatomy, const synth::CloudParameters& p) {
   Prepared out;
   out.cloud = synth::make_synthetic_cloud(anatomy, p);
-  std::vector<std::vector<Eigen::Vector3d>> by(out.cloud.label_names.size());
-  for (std::size_t i = 0; i < out.cloud.size(); ++i) {
-    by[static_cast<std::size_t>(out.cloud.labels[i])].push_back(
-        out.cloud.points.col(static_cast<Eigen::Index>(i)));
-  }
-  for (std::size_t s = 0; s < by.size(); ++s) {
-    Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(by[s].size()));
-    for (std::size_t i = 0; i < by[s].size(); ++i) m.col(static_cast<Eigen::Index>(i)) = by[s][i];
-    CleanedStructure c = clean_structure(out.cloud.label_names[s], m, CleaningParameters{});
-    if (s == 0) {
-      out.root = std::move(c);
-    } else {
-      out.leaflets.push_back({anatomy.leaflet_name(static_cast<int>(s) - 1), c.points});
-    }
+  std::vector<CleanedStructure> cleaned = testing::cleaned_structures(out.cloud);
+  out.root = std::move(cleaned[0]);
+  for (std::size_t s = 1; s < cleaned.size(); ++s) {
+    out.leaflets.push_back({anatomy.leaflet_name(static_cast<int>(s) - 1), cleaned[s].points});
   }
   return out;
 }

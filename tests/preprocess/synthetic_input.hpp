@@ -1,0 +1,26 @@
+#pragma once
+// Test helper: a synthetic cloud split by label and cleaned, as the preprocess stage does.
+#include <vector>
+
+#include "preprocess/clean/point_cloud_cleaning.hpp"
+#include "preprocess/synth/synthetic_cloud.hpp"
+
+namespace valvesim::preprocess::testing {
+
+/// One cleaned structure per label of `cloud` (root first, then the leaflets).
+inline std::vector<CleanedStructure> cleaned_structures(const synth::SyntheticCloud& cloud) {
+  std::vector<std::vector<Eigen::Vector3d>> by(cloud.label_names.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    by[static_cast<std::size_t>(cloud.labels[i])].push_back(
+        cloud.points.col(static_cast<Eigen::Index>(i)));
+  }
+  std::vector<CleanedStructure> out;
+  for (std::size_t s = 0; s < by.size(); ++s) {
+    Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(by[s].size()));
+    for (std::size_t i = 0; i < by[s].size(); ++i) m.col(static_cast<Eigen::Index>(i)) = by[s][i];
+    out.push_back(clean_structure(cloud.label_names[s], m, CleaningParameters{}));
+  }
+  return out;
+}
+
+}  // namespace valvesim::preprocess::testing
