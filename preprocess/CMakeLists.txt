@@ -6,6 +6,7 @@ add_library(valvesim_preprocess
   clean/point_cloud_cleaning.cpp
   fit/bspline_surface.cpp
   fit/leaflet_fit.cpp
+  fit/root_fit.cpp
   frame/valve_frame.cpp
   io/markups_file.cpp
   io/point_cloud_file.cpp

@@ -141,6 +141,18 @@ PreprocessResult run_preprocess_steps(const PreprocessInput& input,
       result.frame_seconds);
   const auto t1 = std::chrono::steady_clock::now();
   result.leaflet_fits = fit_leaflet_surfaces(result.frame, leaflets);
+  {
+    const Eigen::Matrix3Xd& root = result.cleaned[0].points;
+    Eigen::Matrix3Xd local(3, root.cols());
+    for (Eigen::Index i = 0; i < root.cols(); ++i)
+      local.col(i) = result.frame.to_frame(root.col(i));
+    result.root_fit.emplace(local);
+    log::info(
+        "preprocess: root: tubular B-spline, residual RMS {:.3f} mm, max {:.3f} mm, z {:.1f} "
+        "to {:.1f} mm",
+        result.root_fit->rms_residual(), result.root_fit->max_residual(), result.root_fit->z_min(),
+        result.root_fit->z_max());
+  }
   result.fit_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   for (const LeafletSurfaceFit& fit : result.leaflet_fits) {
     log::info(
@@ -206,6 +218,12 @@ void write_geometry(const fs::path& folder, const PreprocessInput& input,
     }
     for (const NamedPoint& c : f.commissures) root["landmarks"][c.name] = vec(c.position);
     for (const NamedPoint& n : f.nadirs) root["landmarks"][n.name] = vec(n.position);
+    if (result.root_fit) {
+      root["root_fit"]["residual_rms"] = result.root_fit->rms_residual();
+      root["root_fit"]["residual_max"] = result.root_fit->max_residual();
+      root["root_fit"]["z_range"] =
+          std::vector<double>{result.root_fit->z_min(), result.root_fit->z_max()};
+    }
     for (const LeafletSurfaceFit& fit : result.leaflet_fits) {
       YAML::Node n;
       n["leaflet"] = fit.leaflet;
@@ -258,6 +276,12 @@ void write_geometry(const fs::path& folder, const PreprocessInput& input,
         all.triangles.push_back(tri);
         label.push_back(static_cast<double>(k + 1));
       }
+    }
+    if (result.root_fit) {
+      mesh::write_surface_vtp((staging / "root.vtp").string(),
+                              result.root_fit->triangulate(192, 80, [&](const Eigen::Vector3d& x) {
+                                return f.from_frame(x);
+                              }));
     }
     if (!all.triangles.empty()) {
       mesh::SurfaceFields fields;

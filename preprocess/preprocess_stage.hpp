@@ -4,11 +4,13 @@
 // landmarks, and write PATIENT_DIR/geometry/ (docs/patient-folder.md). The leaflet and root
 // fits and meshes come next (issue 6).
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "preprocess/clean/point_cloud_cleaning.hpp"
 #include "preprocess/fit/leaflet_fit.hpp"
+#include "preprocess/fit/root_fit.hpp"
 #include "preprocess/frame/valve_frame.hpp"
 #include "preprocess/patient_file.hpp"
 
@@ -32,6 +34,7 @@ struct PreprocessResult {
   ValveFrame frame;
   double frame_seconds = 0.0;                   ///< wall time of find_valve_frame
   std::vector<LeafletSurfaceFit> leaflet_fits;  ///< in the order of input.leaflets
+  std::optional<RootSurfaceFit> root_fit;       ///< the lumen (valve frame)
   double fit_seconds = 0.0;
 };
 

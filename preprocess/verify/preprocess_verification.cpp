@@ -35,6 +35,7 @@ struct SurfaceErrors {
   double area = 0.0;       ///< worst leaflet: relative area error
   double residual = 0.0;   ///< worst leaflet: RMS distance of the points to the fit
   std::string worst_leaflet;
+  double root_rms = 0.0, root_max = 0.0;  ///< the lumen fit against the truth
 };
 
 struct LandmarkErrors {
@@ -164,6 +165,31 @@ LandmarkErrors measure(const std::filesystem::path& spec_file, long seed) {
     se.residual = std::max(se.residual, fit.rms_residual);
   }
 
+  // The root lumen against the true one, over the fit's height range less 1 mm at each end.
+  se.root_rms = se.root_max = 0.0;
+  if (result.root_fit) {
+    mesh::SurfaceMesh truth = anatomy.root_mesh(360, 160).surface;
+    for (Eigen::Index i = 0; i < truth.points.cols(); ++i) {
+      truth.points.col(i) = cloud.pose.apply(truth.points.col(i));
+    }
+    const SurfaceDistance to_truth(truth);
+    const RootSurfaceFit& root = *result.root_fit;
+    double sum = 0.0;
+    int n = 0;
+    for (int i = 0; i < 180; ++i) {
+      for (int j = 0; j <= 60; ++j) {
+        const double z = root.z_min() + 1.0 + (root.z_max() - root.z_min() - 2.0) * j / 60.0;
+        const double d = to_truth(f.from_frame(root.point(2 * std::numbers::pi * i / 180, z)));
+        sum += d * d;
+        se.root_max = std::max(se.root_max, d);
+        ++n;
+      }
+    }
+    se.root_rms = std::sqrt(sum / n);
+    log::info("verify preprocess: root: fit vs truth RMS {:.3f} mm, max {:.3f} mm", se.root_rms,
+              se.root_max);
+  }
+
   LandmarkErrors e;
   const Eigen::Vector3d axis = cloud.pose.rotation.col(2);
   e.axis_deg = std::acos(std::clamp(f.axis.dot(axis), -1.0, 1.0)) * 180.0 / std::numbers::pi;
@@ -215,8 +241,8 @@ void add_surface_records(std::vector<VerificationRecord>& out, const std::string
 }  // namespace
 
 std::vector<std::string> preprocess_verification_cases() {
-  return {"landmarks-tav", "landmarks-bav", "landmarks-bhv", "landmarks-poses",
-          "surfaces-tav",  "surfaces-bav",  "surfaces-bhv"};
+  return {"landmarks-tav", "landmarks-bav", "landmarks-bhv", "landmarks-poses", "root-tav",
+          "root-bav",      "root-bhv",      "surfaces-tav",  "surfaces-bav",    "surfaces-bhv"};
 }
 
 std::vector<VerificationRecord> run_preprocess_verification(const VerifyOptions& options) {
@@ -227,6 +253,19 @@ std::vector<VerificationRecord> run_preprocess_verification(const VerifyOptions&
       std::vector<VerificationRecord> out;
       add_records(out, std::string("landmarks-") + type, "",
                   measure(dir / (std::string(type) + ".yaml"), 1));
+      return out;
+    });
+  }
+  for (const char* type : {"tav", "bav", "bhv"}) {
+    cases.emplace_back(std::string("root-") + type, [dir, type] {
+      std::vector<VerificationRecord> out;
+      measure(dir / (std::string(type) + ".yaml"), 1);
+      const SurfaceErrors& e = last_surface_errors();
+      const std::string name = std::string("root-") + type;
+      out.push_back(at_most(name, "root lumen fit vs truth, RMS [mm]", e.root_rms, 0.15,
+                            "issue 6: root lumen vs truth RMS <= 0.15 mm"));
+      out.push_back(informational(name, "root lumen fit vs truth, largest distance [mm]",
+                                  e.root_max, 0.0, "issue 6"));
       return out;
     });
   }

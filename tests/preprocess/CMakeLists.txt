@@ -9,7 +9,7 @@ target_link_libraries(test_preprocess PRIVATE valvesim_preprocess valvesim_mesh 
 gtest_discover_tests(test_preprocess TEST_PREFIX "preprocess." PROPERTIES LABELS unit)
 
 # The cases of `valvesim verify preprocess` (label verification), each a few seconds.
-foreach(case landmarks-tav landmarks-bav landmarks-bhv landmarks-poses)
+foreach(case landmarks-tav landmarks-bav landmarks-bhv landmarks-poses root-tav root-bav root-bhv)
   add_test(NAME verify.preprocess.${case}
            COMMAND valvesim --log-level warn verify preprocess --case ${case})
   set_tests_properties(verify.preprocess.${case} PROPERTIES LABELS verification TIMEOUT 600)

@@ -1,5 +1,7 @@
 // B-spline patches (bspline_surface.hpp) and the leaflet fit (leaflet_fit.hpp).
 #include "preprocess/fit/leaflet_fit.hpp"
+#include "common/core/error.hpp"
+#include "preprocess/fit/root_fit.hpp"
 
 #include <gtest/gtest.h>
 
@@ -96,6 +98,34 @@ TEST(LeafletFit, CleanCloudGivesTheTrueLeaflets) {
     EXPECT_LT(fits[static_cast<std::size_t>(k)].rms_residual, 0.1);
     EXPECT_EQ(fits[static_cast<std::size_t>(k)].leaflet, anatomy.leaflet_name(k));
   }
+}
+
+}  // namespace
+}  // namespace valvesim::preprocess
+
+namespace valvesim::preprocess {
+namespace {
+
+// The tubular fit reproduces a smooth star-shaped lumen r = 12 + 0.5 cos 3 theta + 0.05 z
+// from points on it, periodic across theta = +-pi.
+TEST(RootSurfaceFit, ReproducesASmoothLumen) {
+  const auto exact = [](double theta, double z) {
+    return 12.0 + 0.5 * std::cos(3 * theta) + 0.05 * z;
+  };
+  Eigen::Matrix3Xd points(3, 6000);
+  for (int k = 0; k < 6000; ++k) {
+    const double theta = -3.14159 + 6.28318 * ((k * 0.618034) - std::floor(k * 0.618034));
+    const double z = -5.0 + 30.0 * (k + 0.5) / 6000.0;
+    const double r = exact(theta, z);
+    points.col(k) = Eigen::Vector3d(r * std::cos(theta), r * std::sin(theta), z);
+  }
+  const RootSurfaceFit fit(points);
+  EXPECT_LT(fit.rms_residual(), 0.01);
+  for (double theta : {-3.14159, -1.0, 0.0, 2.0, 3.14159}) {
+    for (double z : {-4.0, 5.0, 24.0}) EXPECT_NEAR(fit.radius(theta, z), exact(theta, z), 0.02);
+  }
+  EXPECT_NEAR(fit.radius(3.14159265, 10.0), fit.radius(-3.14159265, 10.0), 1e-9);
+  EXPECT_THROW(RootSurfaceFit(points.leftCols(100)), Error);
 }
 
 }  // namespace
