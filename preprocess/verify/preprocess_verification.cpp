@@ -48,12 +48,6 @@ struct LandmarkErrors {
   long missing = 0;  ///< |found - true| landmarks of either kind
 };
 
-// The surface errors of the last measure() call (the verification runs sequentially).
-SurfaceErrors& last_surface_errors() {
-  static SurfaceErrors errors;
-  return errors;
-}
-
 PreprocessInput input_from(const synth::ValveAnatomy& anatomy, const synth::SyntheticCloud& cloud,
                            const std::string& id) {
   PreprocessInput input;
@@ -89,7 +83,12 @@ double worst_match(const std::vector<Eigen::Vector3d>& truth,
   return worst;
 }
 
-LandmarkErrors measure(const std::filesystem::path& spec_file, long seed) {
+struct Measured {
+  LandmarkErrors landmarks;
+  SurfaceErrors surfaces;
+};
+
+Measured measure(const std::filesystem::path& spec_file, long seed) {
   const synth::SynthSpec spec = synth::read_synth_spec(spec_file, {{"seed", std::to_string(seed)}});
   const synth::ValveAnatomy anatomy(spec.anatomy);
   const synth::SyntheticCloud cloud = synth::make_synthetic_cloud(anatomy, spec.cloud);
@@ -106,8 +105,8 @@ LandmarkErrors measure(const std::filesystem::path& spec_file, long seed) {
     if (l.name == "stj-centre") stj = x;
   }
   // The fitted leaflet patches against the true mid-surfaces (patient frame).
-  SurfaceErrors& se = last_surface_errors();
-  se = SurfaceErrors{};
+  Measured measured;
+  SurfaceErrors& se = measured.surfaces;
   for (std::size_t k = 0; k < result.leaflet_fits.size(); ++k) {
     const LeafletSurfaceFit& fit = result.leaflet_fits[k];
     const auto to_patient = [&](const Eigen::Vector3d& x) { return f.from_frame(x); };
@@ -190,7 +189,7 @@ LandmarkErrors measure(const std::filesystem::path& spec_file, long seed) {
               se.root_max);
   }
 
-  LandmarkErrors e;
+  LandmarkErrors& e = measured.landmarks;
   const Eigen::Vector3d axis = cloud.pose.rotation.col(2);
   e.axis_deg = std::acos(std::clamp(f.axis.dot(axis), -1.0, 1.0)) * 180.0 / std::numbers::pi;
   e.commissure = worst_match(commissures, f.commissures);
@@ -209,7 +208,7 @@ LandmarkErrors measure(const std::filesystem::path& spec_file, long seed) {
       "(NaN: not found)",
       spec_file.filename().string(), seed, e.axis_deg, e.commissure, e.nadir, e.annulus_diameter,
       e.annulus_truth, e.missing, (f.stj_centre - stj).norm());
-  return e;
+  return measured;
 }
 
 void add_records(std::vector<VerificationRecord>& out, const std::string& name,
@@ -252,15 +251,14 @@ std::vector<VerificationRecord> run_preprocess_verification(const VerifyOptions&
     cases.emplace_back(std::string("landmarks-") + type, [dir, type] {
       std::vector<VerificationRecord> out;
       add_records(out, std::string("landmarks-") + type, "",
-                  measure(dir / (std::string(type) + ".yaml"), 1));
+                  measure(dir / (std::string(type) + ".yaml"), 1).landmarks);
       return out;
     });
   }
   for (const char* type : {"tav", "bav", "bhv"}) {
     cases.emplace_back(std::string("root-") + type, [dir, type] {
       std::vector<VerificationRecord> out;
-      measure(dir / (std::string(type) + ".yaml"), 1);
-      const SurfaceErrors& e = last_surface_errors();
+      const SurfaceErrors e = measure(dir / (std::string(type) + ".yaml"), 1).surfaces;
       const std::string name = std::string("root-") + type;
       out.push_back(at_most(name, "root lumen fit vs truth, RMS [mm]", e.root_rms, 0.15,
                             "issue 6: root lumen vs truth RMS <= 0.15 mm"));
@@ -272,8 +270,8 @@ std::vector<VerificationRecord> run_preprocess_verification(const VerifyOptions&
   for (const char* type : {"tav", "bav", "bhv"}) {
     cases.emplace_back(std::string("surfaces-") + type, [dir, type] {
       std::vector<VerificationRecord> out;
-      measure(dir / (std::string(type) + ".yaml"), 1);
-      add_surface_records(out, std::string("surfaces-") + type, "", last_surface_errors());
+      add_surface_records(out, std::string("surfaces-") + type, "",
+                          measure(dir / (std::string(type) + ".yaml"), 1).surfaces);
       return out;
     });
   }
@@ -283,7 +281,7 @@ std::vector<VerificationRecord> run_preprocess_verification(const VerifyOptions&
     for (const char* type : {"tav", "bav", "bhv"}) {
       LandmarkErrors worst;
       for (long seed = 2; seed <= 6; ++seed) {
-        const LandmarkErrors e = measure(dir / (std::string(type) + ".yaml"), seed);
+        const LandmarkErrors e = measure(dir / (std::string(type) + ".yaml"), seed).landmarks;
         worst.axis_deg = std::max(worst.axis_deg, e.axis_deg);
         worst.commissure = std::max(worst.commissure, e.commissure);
         worst.nadir = std::max(worst.nadir, e.nadir);
