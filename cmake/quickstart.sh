@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The README's quick start: installs the Debian packages (a no-op when present), builds the
-# release preset and runs the main job, today the solid verification suite
-# (`valvesim verify solid`). Exits with the status of that run (0: every case passed).
+# release preset and runs the main jobs that exist today: the solid verification suite
+# (`valvesim verify solid`) and the preprocess stage on a copy of the bundled synthetic
+# TAV patient (`valvesim preprocess build/release/demo-patient`). Exits non-zero if either
+# fails.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
@@ -19,7 +21,16 @@ status=0
 build/release/pipeline/valvesim verify solid --json "$json" || status=$?
 echo
 echo "quickstart: measured vs reference table above; the same as JSON in $root/$json"
+
+# The bundled demo patient, copied so that its geometry/ lands in the build tree.
+demo=build/release/demo-patient
+rm -rf "$demo"
+cp -r data/patients/synthetic-tav "$demo"
+build/release/pipeline/valvesim preprocess "$demo" || status=$?
+echo "quickstart: the demo patient's cleaned cloud, valve frame, landmarks and fitted leaflet and"
+echo "            root surfaces are in $root/$demo/geometry; open $root/$demo/view.pvd and"
+echo "            $root/$demo/geometry/*.vtp in ParaView"
 if [ "$status" -ne 0 ]; then
-  echo "quickstart: the verification suite reported failures (exit status $status)" >&2
+  echo "quickstart: the verification suite or the demo patient failed (exit status $status)" >&2
 fi
 exit "$status"

@@ -119,8 +119,8 @@ PreprocessResult run_preprocess_steps(const PreprocessInput& input,
     CleanedStructure c = clean_structure(s.structure, s.points, cleaning);
     std::string steps;
     for (const CleaningStep& step : c.steps) {
-      steps +=
-          fmt::format("{}{} {} -> {}", steps.empty() ? "" : ", ", step.name, step.in, step.out);
+      steps += fmt::format("{}{} {} -> {} ({:.2f} s)", steps.empty() ? "" : ", ", step.name,
+                           step.in, step.out, step.seconds);
     }
     log::info("preprocess: {}: spacing {:.3f} mm; {}", s.structure, c.average_spacing, steps);
     result.cleaned.push_back(std::move(c));
