@@ -68,11 +68,7 @@ TEST(BSplineSurface, ReproducesAPlaneAndInterpolatesCorners) {
 // mid-surfaces far inside the 0.15 mm RMS for noisy clouds.
 TEST(LeafletFit, CleanCloudGivesTheTrueLeaflets) {
   const synth::ValveAnatomy anatomy(synth::AnatomyParameters{});
-  synth::CloudParameters p;
-  p.noise_sigma = 0.0;
-  p.outlier_fraction = 0.0;
-  p.missing_patches = 0;
-  p.pose = synth::PoseMode::identity;
+  const synth::CloudParameters p = testing::clean_cloud_parameters();
   const synth::SyntheticCloud cloud = synth::make_synthetic_cloud(anatomy, p);
   const std::vector<CleanedStructure> cleaned = testing::cleaned_structures(cloud);
   std::vector<LeafletPoints> leaflets;

@@ -8,18 +8,12 @@
 #include <cmath>
 
 #include "common/core/error.hpp"
+#include "tests/preprocess/synthetic_input.hpp"
 
 namespace valvesim::synth {
 namespace {
 
-CloudParameters clean() {
-  CloudParameters p;
-  p.noise_sigma = 0.0;
-  p.outlier_fraction = 0.0;
-  p.missing_patches = 0;
-  p.pose = PoseMode::identity;
-  return p;
-}
+CloudParameters clean() { return preprocess::testing::clean_cloud_parameters(); }
 
 TEST(SyntheticCloud, SameSeedSameCloudOtherSeedOther) {
   const ValveAnatomy anatomy(AnatomyParameters{});

@@ -7,6 +7,16 @@
 
 namespace valvesim::preprocess::testing {
 
+/// Cloud parameters without noise, outliers or missing patches, in the valve frame.
+inline synth::CloudParameters clean_cloud_parameters() {
+  synth::CloudParameters p;
+  p.noise_sigma = 0.0;
+  p.outlier_fraction = 0.0;
+  p.missing_patches = 0;
+  p.pose = synth::PoseMode::identity;
+  return p;
+}
+
 /// One cleaned structure per label of `cloud` (root first, then the leaflets).
 inline std::vector<CleanedStructure> cleaned_structures(const synth::SyntheticCloud& cloud) {
   std::vector<std::vector<Eigen::Vector3d>> by(cloud.label_names.size());

@@ -48,11 +48,7 @@ double worst(const std::vector<Eigen::Vector3d>& truth, const std::vector<NamedP
 // the landmarks come out close to the construction's.
 TEST(ValveFrame, CleanTricuspidCloudGivesTheTrueFrame) {
   const synth::ValveAnatomy anatomy(synth::AnatomyParameters{});
-  synth::CloudParameters p;
-  p.noise_sigma = 0.0;
-  p.outlier_fraction = 0.0;
-  p.missing_patches = 0;
-  p.pose = synth::PoseMode::identity;
+  const synth::CloudParameters p = testing::clean_cloud_parameters();
   const Prepared in = prepare(anatomy, p);
   const ValveFrame f = find_valve_frame(in.root.points, in.root.normals, in.leaflets);
   EXPECT_GT(f.axis.z(), 0.9999);  // ventricle -> aorta
