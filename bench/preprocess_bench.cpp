@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
     row("read + check (patient.yaml, PLY)", t_read);
     for (const auto& [name, t] : step_seconds) row(name.c_str(), t);
     row("valve frame and landmarks", result.frame_seconds);
-    row("leaflet B-spline fits", result.fit_seconds);
+    row("leaflet and root B-spline fits", result.fit_seconds);
     row("write geometry/", t_write);
     row("whole stage", total);
     row("baseline: one kNN pass (k = 16)", t_knn);
