@@ -35,7 +35,7 @@ struct PreprocessResult {
   double frame_seconds = 0.0;                   ///< wall time of find_valve_frame
   std::vector<LeafletSurfaceFit> leaflet_fits;  ///< in the order of input.leaflets
   std::optional<RootSurfaceFit> root_fit;       ///< the lumen (valve frame)
-  double fit_seconds = 0.0;  ///< leaflet and root fits
+  double fit_seconds = 0.0;                     ///< leaflet and root fits
 };
 
 /// Reads the clouds of a patient file into structures, in mm. Errors name the file: label

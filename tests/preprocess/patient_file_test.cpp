@@ -11,17 +11,14 @@
 #include "preprocess/io/point_cloud_file.hpp"
 #include "preprocess/synth/synth_spec.hpp"
 #include "preprocess/synth/synthetic_patient.hpp"
+#include "tests/preprocess/synthetic_input.hpp"
 
 namespace valvesim::preprocess {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("valvesim-pf-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return testing::scratch_path("pf", name); }
 
 TEST(SyntheticPatient, FolderIsCompleteAndReadable) {
   const fs::path folder = scratch("bav");

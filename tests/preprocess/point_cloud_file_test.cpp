@@ -6,17 +6,14 @@
 #include <fstream>
 
 #include "common/core/error.hpp"
+#include "tests/preprocess/synthetic_input.hpp"
 
 namespace valvesim::preprocess {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("valvesim-pcf-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
+fs::path scratch(const std::string& name) { return testing::scratch_path("pcf", name); }
 
 LabelledPointCloud sample() {
   LabelledPointCloud c;

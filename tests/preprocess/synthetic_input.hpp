@@ -1,11 +1,24 @@
 #pragma once
 // Test helper: a synthetic cloud split by label and cleaned, as the preprocess stage does.
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
 #include <vector>
 
 #include "preprocess/clean/point_cloud_cleaning.hpp"
 #include "preprocess/synth/synthetic_cloud.hpp"
 
 namespace valvesim::preprocess::testing {
+
+/// A path in a scratch folder of this test process ("valvesim-<suite>-<pid>" under the
+/// temporary directory), created if missing.
+inline std::filesystem::path scratch_path(const std::string& suite, const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("valvesim-" + suite + "-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
 
 /// Cloud parameters without noise, outliers or missing patches, in the valve frame.
 inline synth::CloudParameters clean_cloud_parameters() {
