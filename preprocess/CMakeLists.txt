@@ -1,6 +1,6 @@
 # preprocess/: the first pipeline stage: the synthetic-anatomy generator (`valvesim synth`),
 # labelled point-cloud files, patient.yaml, cleaning, valve frame, leaflet B-spline fits and
-# the verification suite. CGAL stays PRIVATE (io/point_cloud_file.cpp,
+# the verification suite, and the gmsh CAD/meshes (mesh/valve_mesh.cpp includes gmsh.h). CGAL stays PRIVATE (io/point_cloud_file.cpp,
 # clean/point_cloud_cleaning.cpp and verify/surface_distance.cpp include it).
 add_library(valvesim_preprocess
   clean/point_cloud_cleaning.cpp
@@ -10,6 +10,7 @@ add_library(valvesim_preprocess
   frame/valve_frame.cpp
   io/markups_file.cpp
   io/point_cloud_file.cpp
+  mesh/valve_mesh.cpp
   patient_file.cpp
   preprocess_stage.cpp
   synth/valve_anatomy.cpp
@@ -21,4 +22,4 @@ add_library(valvesim_preprocess
 valvesim_target_defaults(valvesim_preprocess)
 target_link_libraries(valvesim_preprocess
   PUBLIC valvesim_core valvesim_config valvesim_mesh Eigen3::Eigen
-  PRIVATE valvesim_io CGAL::CGAL yaml-cpp nlohmann_json::nlohmann_json)
+  PRIVATE valvesim_io valvesim::gmsh CGAL::CGAL yaml-cpp nlohmann_json::nlohmann_json)

@@ -23,9 +23,30 @@ config::Schema make_schema() {
   cloud.string("file", config::required, "point-cloud file (.ply or .csv), relative to the folder")
       .string("structure", config::optional, "the structure of a single-structure file")
       .list("labels", label, "label value -> structure of a labelled file");
+  using config::Range;
+  constexpr double kMm = 1e-3;
+  config::Schema mesh;
+  mesh.real("leaflet_thickness", config::optional, "m",
+            "thickness of every leaflet (default 0.41 mm native, 0.39 mm bhv; "
+            "reference/valve-data.md 1)",
+            Range::closed(0.05 * kMm, 3.0 * kMm))
+      .real_vector("leaflet_thicknesses", config::optional, -1, "m",
+                   "thickness per leaflet, in the order of patient.leaflets",
+                   Range::closed(0.05 * kMm, 3.0 * kMm))
+      .real("leaflet_element_size", 0.8 * kMm, "m", "edge length of the leaflet quadrangles",
+            Range::closed(0.1 * kMm, 5.0 * kMm))
+      .real("root_element_size", 1.0 * kMm, "m", "edge length of the lumen triangles",
+            Range::closed(0.1 * kMm, 5.0 * kMm))
+      .real("inlet_extension", 25.0 * kMm, "m",
+            "straight lumen added below the root's cloud (ventricular side)",
+            Range::closed(0.0, 300.0 * kMm))
+      .real("outlet_extension", 50.0 * kMm, "m",
+            "straight lumen added above the root's cloud (aortic side)",
+            Range::closed(0.0, 300.0 * kMm));
   config::Schema schema;
   schema.section("patient", patient, "who and what", config::required)
       .list("pointcloud", cloud, "the point-cloud files", config::required)
+      .section("mesh", mesh, "leaflet and lumen meshes (docs/preprocess.md)")
       .string("landmarks", config::optional, "3D Slicer markups JSON with user landmarks");
   return schema;
 }
@@ -101,6 +122,32 @@ PatientFile read_patient_file(const std::filesystem::path& folder) {
       throw Error("the cloud has both `structure` and `labels`", c.where(), "keep one of them");
     }
     out.clouds.push_back(std::move(input));
+  }
+  {
+    const config::Node m = root.section("mesh");
+    const double default_thickness = out.valve_type == "bhv" ? 0.39 : 0.41;  // valve-data.md 1
+    if (m.has("leaflet_thickness") && m.has("leaflet_thicknesses")) {
+      throw Error("both mesh.leaflet_thickness and mesh.leaflet_thicknesses are given",
+                  m.where("leaflet_thicknesses"), "keep one of them");
+    }
+    if (m.has("leaflet_thicknesses")) {
+      const auto& t = m.real_vector("leaflet_thicknesses");
+      if (t.size() != out.leaflets.size()) {
+        throw Error("mesh.leaflet_thicknesses has " + std::to_string(t.size()) + " values for " +
+                        std::to_string(out.leaflets.size()) + " leaflets",
+                    m.where("leaflet_thicknesses"),
+                    "give one thickness per leaflet, in the order of patient.leaflets");
+      }
+      for (double v : t) out.mesh.thickness.push_back(v * 1e3);
+    } else {
+      const double t =
+          m.has("leaflet_thickness") ? m.real("leaflet_thickness") * 1e3 : default_thickness;
+      out.mesh.thickness.assign(out.leaflets.size(), t);
+    }
+    out.mesh.leaflet_element_size = m.real("leaflet_element_size") * 1e3;
+    out.mesh.root_element_size = m.real("root_element_size") * 1e3;
+    out.mesh.inlet_extension = m.real("inlet_extension") * 1e3;
+    out.mesh.outlet_extension = m.real("outlet_extension") * 1e3;
   }
   if (root.has("landmarks")) {
     // Declared so that the format is settled; using the user's landmarks instead of the

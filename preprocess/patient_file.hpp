@@ -12,6 +12,13 @@
 //       labels:                # label value -> structure (root, leaflet-<name>)
 //         - {value: 0, structure: root}
 //         - {value: 1, structure: leaflet-N}
+//   mesh:                      # optional; the values shown are the defaults
+//     leaflet_thickness: 0.41 mm      # all leaflets (bhv: 0.39 mm), or per leaflet:
+//     leaflet_thicknesses: [0.4 mm, 0.5 mm]   # in the order of patient.leaflets
+//     leaflet_element_size: 0.8 mm
+//     root_element_size: 1.0 mm
+//     inlet_extension: 25 mm     # straight lumen below the root's cloud
+//     outlet_extension: 50 mm    # and above it
 //   landmarks: landmarks.mrk.json   # reserved: user landmarks (not used yet: an error)
 //
 // A file holding one structure only names it with `structure:` instead of `labels:`.
@@ -30,6 +37,15 @@ struct PointCloudInput {
   std::vector<std::pair<int, std::string>> labels;
 };
 
+/// The `mesh:` section, in mm.
+struct MeshSettings {
+  std::vector<double> thickness;  ///< per leaflet, in the order of PatientFile::leaflets
+  double leaflet_element_size = 0.8;
+  double root_element_size = 1.0;
+  double inlet_extension = 25.0;
+  double outlet_extension = 50.0;
+};
+
 struct PatientFile {
   std::filesystem::path folder;
   std::string id;
@@ -37,6 +53,7 @@ struct PatientFile {
   std::string unit;  ///< "mm" or "m"
   std::vector<std::string> leaflets;
   std::vector<PointCloudInput> clouds;
+  MeshSettings mesh;
 };
 
 const config::Schema& patient_schema();
@@ -44,7 +61,9 @@ const config::Schema& patient_schema();
 /// Reads PATIENT_DIR/patient.yaml. Errors name the file, line and key: unknown keys, a
 /// valve type whose leaflet count does not match (tav/bhv 3, bav 2), a structure that is
 /// neither `root` nor `leaflet-<one of the leaflets>`, a label value given twice, a cloud
-/// with neither `structure` nor `labels`, missing files, and (for now) a `landmarks` key.
+/// with neither `structure` nor `labels`, missing files, `mesh` values out of range (a bare
+/// number is metres: write "0.4 mm"), both `leaflet_thickness` and `leaflet_thicknesses` or
+/// a thickness count that is not the leaflet count, and (for now) a `landmarks` key.
 PatientFile read_patient_file(const std::filesystem::path& patient_folder);
 
 }  // namespace valvesim::preprocess

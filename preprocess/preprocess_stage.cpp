@@ -11,7 +11,10 @@
 #include "common/core/error.hpp"
 #include "common/core/log.hpp"
 #include "common/io/atomic_file.hpp"
+#include "common/io/hdf5_file.hpp"
+#include "common/io/pvd_writer.hpp"
 #include "common/mesh/surface_mesh.hpp"
+#include "common/mesh/write_mesh.hpp"
 #include "preprocess/io/markups_file.hpp"
 #include "preprocess/io/point_cloud_file.hpp"
 #include "valvesim/version.hpp"
@@ -25,7 +28,7 @@ namespace fs = std::filesystem;
 YAML::Node vec(const Eigen::Vector3d& x) { return yaml_vector(x); }
 
 PreprocessResult run_preprocess_steps(const PreprocessInput& input,
-                                      const CleaningParameters& cleaning);
+                                      const CleaningParameters& cleaning, bool make_meshes);
 
 }  // namespace
 
@@ -35,6 +38,7 @@ PreprocessInput load_patient_input(const PatientFile& patient) {
   input.id = patient.id;
   input.valve_type = patient.valve_type;
   input.leaflets = patient.leaflets;
+  input.mesh = patient.mesh;
   std::vector<std::string> order{"root"};
   for (const std::string& l : patient.leaflets) order.push_back("leaflet-" + l);
   std::map<std::string, std::vector<Eigen::Vector3d>> gathered;
@@ -100,9 +104,10 @@ PreprocessInput load_patient_input(const PatientFile& patient) {
   return input;
 }
 
-PreprocessResult run_preprocess(const PreprocessInput& input, const CleaningParameters& cleaning) {
+PreprocessResult run_preprocess(const PreprocessInput& input, const CleaningParameters& cleaning,
+                                bool make_meshes) {
   try {
-    return run_preprocess_steps(input, cleaning);
+    return run_preprocess_steps(input, cleaning, make_meshes);
   } catch (const Error& e) {
     if (input.source.empty() || !e.where().file.empty()) throw;
     // Name the patient file: the structure (field) comes from its labels.
@@ -113,7 +118,7 @@ PreprocessResult run_preprocess(const PreprocessInput& input, const CleaningPara
 namespace {
 
 PreprocessResult run_preprocess_steps(const PreprocessInput& input,
-                                      const CleaningParameters& cleaning) {
+                                      const CleaningParameters& cleaning, bool make_meshes) {
   PreprocessResult result;
   for (const StructurePoints& s : input.structures) {
     CleanedStructure c = clean_structure(s.structure, s.points, cleaning);
@@ -169,7 +174,129 @@ PreprocessResult run_preprocess_steps(const PreprocessInput& input,
           fit.leaflet, fit.rms_residual);
     }
   }
+  ValveMeshParameters& mp = result.mesh_parameters;
+  mp.thickness = input.mesh.thickness;
+  if (mp.thickness.empty()) {
+    // Built in memory without patient.yaml: its defaults (reference/valve-data.md 1).
+    mp.thickness.assign(input.leaflets.size(), input.valve_type == "bhv" ? 0.39 : 0.41);
+  }
+  mp.leaflet_element_size = input.mesh.leaflet_element_size;
+  mp.root_element_size = input.mesh.root_element_size;
+  mp.inlet_extension = input.mesh.inlet_extension;
+  mp.outlet_extension = input.mesh.outlet_extension;
+  if (!make_meshes) return result;
+  const auto t2 = std::chrono::steady_clock::now();
+  result.meshes = mesh_valve(result.frame, result.leaflet_fits, *result.root_fit, mp);
+  result.mesh_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
+  for (const LeafletMeshInfo& m : result.meshes->leaflet_info) {
+    log::info(
+        "preprocess: leaflet-{}: {} solid-shell hexahedra ({:.2f} mm thick), scaled Jacobian "
+        ">= {:.3f}, quad angles {:.0f}-{:.0f} deg, aspect ratio <= {:.2f}{}",
+        m.leaflet, m.quality.elements, m.thickness, m.quality.min_scaled_jacobian,
+        m.quality.min_angle_deg, m.quality.max_angle_deg, m.quality.max_aspect_ratio,
+        m.has_raphe ? ", raphe node set" : "");
+  }
+  const LumenMeshInfo& lu = result.meshes->lumen_info;
+  log::info(
+      "preprocess: lumen: {} triangles, watertight, {:.0f} mm^3, smallest angle {:.1f} deg "
+      "({:.2f} s for all meshes)",
+      lu.triangles, lu.volume, lu.min_angle_deg, result.mesh_seconds);
   return result;
+}
+
+}  // namespace
+
+namespace {
+
+/// geometry/valve.h5 (layout: docs/patient-folder.md).
+void write_valve_h5(const fs::path& path, const PreprocessInput& input,
+                    const PreprocessResult& result) {
+  io::Hdf5File h5 = io::Hdf5File::create(path);
+  h5.write_attribute("/", "format", "valvesim geometry 1");
+  h5.write_attribute("/", "software", std::string("valvesim ") + kVersion);
+  h5.write_attribute("/", "id", input.id);
+  h5.write_attribute("/", "valve_type", input.valve_type);
+  h5.write_attribute("/", "unit", "mm");
+  const ValveFrame& f = result.frame;
+  auto v3 = [](const Eigen::Vector3d& v) { return std::vector<double>{v.x(), v.y(), v.z()}; };
+  h5.write("/frame/axis", v3(f.axis));
+  h5.write("/frame/x_axis", v3(f.x_axis));
+  h5.write("/frame/annulus_centre", v3(f.annulus_centre));
+  h5.write("/frame/annulus_normal", v3(f.annulus_normal));
+  h5.write("/frame/annulus_diameter", &f.annulus_diameter, {});
+  Eigen::Matrix3d to_patient;
+  for (int k = 0; k < 3; ++k) {
+    to_patient.col(k) =
+        f.from_frame(Eigen::Vector3d::Unit(k)) - f.from_frame(Eigen::Vector3d::Zero());
+  }
+  h5.write("/frame/rotation", Eigen::MatrixXd(to_patient));
+  h5.write_attribute("/frame/rotation", "meaning",
+                     "x_patient = rotation * x_valve + annulus_centre (valve frame: z = axis)");
+  h5.write_attribute("/frame", "stj_found", static_cast<std::int64_t>(f.stj_found ? 1 : 0));
+  if (f.stj_found) {
+    h5.write("/frame/stj_centre", v3(f.stj_centre));
+    h5.write("/frame/stj_diameter", &f.stj_diameter, {});
+  }
+  for (const NamedPoint& c : f.commissures) h5.write("/landmarks/" + c.name, v3(c.position));
+  for (const NamedPoint& n : f.nadirs) h5.write("/landmarks/" + n.name, v3(n.position));
+  for (const LeafletSurfaceFit& fit : result.leaflet_fits) {
+    const BSplineSurface& s = fit.surface;
+    const std::string g = "/leaflets/" + fit.leaflet + "/surface";
+    std::vector<double> control;
+    for (int j = 0; j < s.nv(); ++j) {
+      for (int i = 0; i < s.nu(); ++i) {
+        const Eigen::Vector3d x = f.from_frame(s.control(i, j));
+        control.insert(control.end(), {x.x(), x.y(), x.z()});
+      }
+    }
+    h5.write(g + "/control_points", control,
+             {static_cast<std::uint64_t>(s.nv()), static_cast<std::uint64_t>(s.nu()), 3});
+    h5.write(g + "/knots_u", s.knots_u());
+    h5.write(g + "/knots_v", s.knots_v());
+    h5.write_attribute(g, "degree_u", s.degree_u());
+    h5.write_attribute(g, "degree_v", s.degree_v());
+    h5.write_attribute(g, "residual_rms", fit.rms_residual);
+    h5.write_attribute(g, "residual_max", fit.max_residual);
+    h5.write_attribute(g, "area", surface_area(s));
+    h5.write_attribute(g, "points", static_cast<std::int64_t>(fit.points));
+  }
+  if (result.root_fit) {
+    const RootSurfaceFit& r = *result.root_fit;
+    h5.write("/root/surface/radius_coefficients", r.coefficients());
+    h5.write("/root/surface/knots_z", r.knots_z());
+    h5.write_attribute("/root/surface", "z_min", r.z_min());
+    h5.write_attribute("/root/surface", "z_max", r.z_max());
+    h5.write_attribute("/root/surface", "residual_rms", r.rms_residual());
+    h5.write_attribute("/root/surface", "residual_max", r.max_residual());
+    h5.write_attribute("/root/surface", "meaning",
+                       "r(theta, z) in the valve frame: periodic uniform cubic B-spline around "
+                       "(rows), clamped cubic along z over [z_min, z_max] (columns)");
+  }
+  if (result.meshes) {
+    const mesh::VolumeMesh& m = result.meshes->leaflets;
+    h5.write("/mesh/leaflets/points", m.points);
+    std::vector<std::int32_t> hexes;
+    for (const auto& h : m.hexes) hexes.insert(hexes.end(), h.begin(), h.end());
+    h5.write("/mesh/leaflets/hexahedra", hexes, {m.num_cells(), 8});
+    std::vector<double> fibres;
+    for (const auto& d : m.fibres) fibres.insert(fibres.end(), {d.x(), d.y(), d.z()});
+    h5.write("/mesh/leaflets/fibres", fibres, {m.fibres.size(), 3});
+    for (const auto& [name, set] : m.node_sets) h5.write("/mesh/leaflets/node_sets/" + name, set);
+    for (const auto& [name, set] : m.cell_sets) h5.write("/mesh/leaflets/cell_sets/" + name, set);
+    for (const auto& [name, set] : m.face_sets) {
+      std::vector<std::int32_t> pairs;
+      for (const mesh::FaceRef& r : set) pairs.insert(pairs.end(), {r.cell, r.face});
+      h5.write("/mesh/leaflets/face_sets/" + name, pairs, {set.size(), 2});
+    }
+    const mesh::SurfaceMesh& l = result.meshes->lumen;
+    h5.write("/mesh/lumen/points", l.points);
+    std::vector<std::int32_t> tris;
+    for (const auto& t : l.triangles) tris.insert(tris.end(), t.begin(), t.end());
+    h5.write("/mesh/lumen/triangles", tris, {l.num_triangles(), 3});
+    h5.write("/mesh/lumen/region", result.meshes->lumen_region);
+  }
+  h5.close();
 }
 
 }  // namespace
@@ -235,6 +362,32 @@ void write_geometry(const fs::path& folder, const PreprocessInput& input,
       n["area"] = surface_area(fit.surface);
       root["leaflet_fits"].push_back(n);
     }
+    if (result.meshes) {
+      for (const LeafletMeshInfo& m : result.meshes->leaflet_info) {
+        YAML::Node n;
+        n["leaflet"] = m.leaflet;
+        n["thickness"] = m.thickness;
+        n["hexahedra"] = m.quality.elements;
+        n["nodes"] = m.nodes;
+        n["min_scaled_jacobian"] = m.quality.min_scaled_jacobian;
+        n["quad_angles_deg"] =
+            std::vector<double>{m.quality.min_angle_deg, m.quality.max_angle_deg};
+        n["max_aspect_ratio"] = m.quality.max_aspect_ratio;
+        n["midsurface_area"] = m.midsurface_area;
+        n["raphe"] = m.has_raphe;
+        root["leaflet_meshes"].push_back(n);
+      }
+      const LumenMeshInfo& lu = result.meshes->lumen_info;
+      root["lumen_mesh"]["triangles"] = lu.triangles;
+      root["lumen_mesh"]["nodes"] = lu.nodes;
+      root["lumen_mesh"]["watertight"] = lu.closed;
+      root["lumen_mesh"]["volume"] = lu.volume;
+      root["lumen_mesh"]["area"] = lu.area;
+      root["lumen_mesh"]["min_angle_deg"] = lu.min_angle_deg;
+      root["lumen_mesh"]["inlet_centre"] = vec(lu.inlet_centre);
+      root["lumen_mesh"]["outlet_centre"] = vec(lu.outlet_centre);
+      root["lumen_mesh"]["axis"] = vec(lu.axis);
+    }
     for (const CleanedStructure& c : result.cleaned) {
       YAML::Node s;
       s["structure"] = c.structure;
@@ -289,6 +442,21 @@ void write_geometry(const fs::path& folder, const PreprocessInput& input,
           Eigen::Map<Eigen::MatrixXd>(label.data(), 1, static_cast<Eigen::Index>(label.size()));
       mesh::write_surface_vtp((staging / "leaflets.vtp").string(), all, fields);
     }
+    std::vector<std::string> parts{"root.vtp", "leaflets.vtp"};
+    if (result.meshes) {
+      const ValveMeshes& m = *result.meshes;
+      mesh::write_vtu_mesh((staging / "leaflets.vtu").string(), m.leaflets);
+      mesh::write_gmsh_mesh((staging / "leaflets.msh").string(), m.leaflets);
+      mesh::SurfaceFields region;
+      region.cell_data["region"] = Eigen::Map<const Eigen::MatrixXd>(
+          m.lumen_region.data(), 1, static_cast<Eigen::Index>(m.lumen_region.size()));
+      mesh::write_surface_vtp((staging / "lumen.vtp").string(), m.lumen, region);
+      write_valve_step(staging / "valve.step", f, result.leaflet_fits, *result.root_fit,
+                       result.mesh_parameters);
+      parts.insert(parts.end(), {"leaflets.vtu", "lumen.vtp"});
+    }
+    write_valve_h5(staging / "valve.h5", input, result);
+    io::write_parts_pvd(staging / "valve.pvd", parts);
   }
   staged.commit();
   log::info("preprocess: wrote {}", target.string());

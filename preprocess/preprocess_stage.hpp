@@ -1,8 +1,8 @@
 #pragma once
-// valvesim::preprocess — the preprocess stage (`valvesim preprocess PATIENT_DIR`), so far:
-// read the patient's clouds, check them, clean each structure, find the valve frame and
-// landmarks, and write PATIENT_DIR/geometry/ (docs/patient-folder.md). The leaflet and root
-// fits and meshes come next (issue 6).
+// valvesim::preprocess — the preprocess stage (`valvesim preprocess PATIENT_DIR`): read the
+// patient's clouds, check them, clean each structure, find the valve frame and landmarks,
+// fit the leaflet and root B-spline surfaces, make the CAD and meshes with gmsh, and write
+// PATIENT_DIR/geometry/ (docs/patient-folder.md, docs/preprocess.md).
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -12,6 +12,7 @@
 #include "preprocess/fit/leaflet_fit.hpp"
 #include "preprocess/fit/root_fit.hpp"
 #include "preprocess/frame/valve_frame.hpp"
+#include "preprocess/mesh/valve_mesh.hpp"
 #include "preprocess/patient_file.hpp"
 
 namespace valvesim::preprocess {
@@ -27,6 +28,7 @@ struct PreprocessInput {
   std::string valve_type;
   std::vector<std::string> leaflets;
   std::vector<StructurePoints> structures;  ///< root first, then the leaflets in order
+  MeshSettings mesh;                        ///< patient.yaml `mesh:` (mm)
 };
 
 struct PreprocessResult {
@@ -36,6 +38,9 @@ struct PreprocessResult {
   std::vector<LeafletSurfaceFit> leaflet_fits;  ///< in the order of input.leaflets
   std::optional<RootSurfaceFit> root_fit;       ///< the lumen (valve frame)
   double fit_seconds = 0.0;                     ///< leaflet and root fits
+  ValveMeshParameters mesh_parameters;          ///< as used for meshes and the STEP file
+  std::optional<ValveMeshes> meshes;            ///< leaflet hexahedra and the lumen
+  double mesh_seconds = 0.0;                    ///< gmsh meshing and extrusion
 };
 
 /// Reads the clouds of a patient file into structures, in mm. Errors name the file: label
@@ -43,12 +48,15 @@ struct PreprocessResult {
 /// whose size says metres while mm is declared (or the reverse).
 PreprocessInput load_patient_input(const PatientFile& patient);
 
-/// Cleans every structure and finds the frame. Errors name input.source and the structure.
+/// Cleans every structure, finds the frame, fits the surfaces and (with make_meshes) makes
+/// the meshes. Errors name input.source and the structure.
 PreprocessResult run_preprocess(const PreprocessInput& input,
-                                const CleaningParameters& cleaning = {});
+                                const CleaningParameters& cleaning = {}, bool make_meshes = true);
 
-/// Writes geometry/ of the patient folder (cleaned.ply, landmarks.mrk.json, frame.yaml),
-/// atomically as a whole.
+/// Writes geometry/ of the patient folder atomically as a whole: cleaned.ply, frame.yaml,
+/// landmarks.mrk.json, leaflets.vtp and root.vtp (the fitted surfaces), valve.step,
+/// leaflets.msh and leaflets.vtu (solid-shell meshes), lumen.vtp (closed lumen), valve.h5
+/// (everything, docs/patient-folder.md) and valve.pvd (the ParaView collection).
 void write_geometry(const std::filesystem::path& patient_folder, const PreprocessInput& input,
                     const PreprocessResult& result);
 

@@ -144,17 +144,32 @@ void PvdWriter::add(double time, const std::filesystem::path& dataset) {
   }
 }
 
-void PvdWriter::rewrite() const {
+namespace {
+
+void write_collection(const std::filesystem::path& path,
+                      const std::vector<PvdWriter::Entry>& entries) {
   std::string xml =
       "<?xml version=\"1.0\"?>\n"
       "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
       "  <Collection>\n";
-  for (const Entry& e : entries_) {
+  for (const PvdWriter::Entry& e : entries) {
     xml += fmt::format("    <DataSet timestep=\"{:.17g}\" part=\"{}\" file=\"{}\"/>\n", e.time,
                        e.part, xml_escape(e.file));
   }
   xml += "  </Collection>\n</VTKFile>\n";
-  write_text_atomic(path_, xml);
+  write_text_atomic(path, xml);
+}
+
+}  // namespace
+
+void PvdWriter::rewrite() const { write_collection(path_, entries_); }
+
+void write_parts_pvd(const std::filesystem::path& pvd_path, const std::vector<std::string>& files) {
+  std::vector<PvdWriter::Entry> entries;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    entries.push_back({0.0, files[i], static_cast<int>(i)});
+  }
+  write_collection(pvd_path, entries);
 }
 
 }  // namespace valvesim::io

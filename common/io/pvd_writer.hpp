@@ -21,6 +21,11 @@
 
 namespace valvesim::io {
 
+/// Writes (atomically) a collection of datasets shown together at time 0, one part each
+/// (part = index), file paths as given (relative to the .pvd's folder, '/' separated).
+/// @throws valvesim::Error if the file cannot be written.
+void write_parts_pvd(const std::filesystem::path& pvd_path, const std::vector<std::string>& files);
+
 class PvdWriter {
  public:
   struct Entry {

@@ -1,7 +1,7 @@
 # valvesim_mesh: hexahedral volume meshes for the solid solver (generators,
 # readers, set selection, checks) and triangulated surfaces of immersed bodies.
-# gmsh and VTK are private: only gmsh_session.cpp, read_gmsh.cpp, read_vtu.cpp and
-# read_surface.cpp include them. valvesim_io (private) lends the surface writer its
+# gmsh and VTK are private: only gmsh_session.cpp, read_gmsh.cpp, read_vtu.cpp,
+# read_surface.cpp and write_mesh.cpp include them. valvesim_io (private) lends the surface writer its
 # atomic output and VTK error capture.
 add_library(valvesim_mesh
   checks.cpp
@@ -13,7 +13,8 @@ add_library(valvesim_mesh
   read_surface.cpp
   read_vtu.cpp
   selection.cpp
-  surface_mesh.cpp)
+  surface_mesh.cpp
+  write_mesh.cpp)
 valvesim_target_defaults(valvesim_mesh)
 target_link_libraries(valvesim_mesh
   PUBLIC valvesim_core Eigen3::Eigen

@@ -32,6 +32,12 @@ class RootSurfaceFit {
   Eigen::Vector3d point(double theta, double z) const;
   double z_min() const { return z_min_; }
   double z_max() const { return z_max_; }
+  /// The coefficients (control_theta x control_z): on span k = floor(n theta / 2 pi) around,
+  /// r uses coefficients k .. k + 3 (mod n) with the uniform cubic B-spline functions of
+  /// the span's local coordinate; along, the clamped cubic basis of knots_z() over
+  /// t = (z - z_min) / (z_max - z_min).
+  const Eigen::MatrixXd& coefficients() const { return coefficients_; }
+  const std::vector<double>& knots_z() const { return knots_z_; }
   double rms_residual() const { return rms_; }
   double max_residual() const { return max_; }
 

@@ -1,5 +1,6 @@
 #include "preprocess/synth/synthetic_patient.hpp"
 
+#include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -8,6 +9,7 @@
 #include "common/core/error.hpp"
 #include "common/core/log.hpp"
 #include "common/io/atomic_file.hpp"
+#include "common/io/pvd_writer.hpp"
 #include "common/io/unstructured_grid.hpp"
 #include "common/io/vtu_writer.hpp"
 #include "common/mesh/surface_mesh.hpp"
@@ -114,21 +116,15 @@ void write_patient_yaml(const fs::path& path, const SynthSpec& spec, const Valve
     entry["labels"].push_back(label);
   }
   root["pointcloud"].push_back(entry);
+  // The leaflets' true thicknesses (imaging cannot resolve 0.4 mm; a user gives them).
+  YAML::Node thickness(YAML::NodeType::Sequence);
+  for (int k = 0; k < anatomy.num_leaflets(); ++k) {
+    thickness.push_back(fmt::format("{:g} mm", anatomy.leaflet_thickness(k)));
+  }
+  thickness.SetStyle(YAML::EmitterStyle::Flow);
+  root["mesh"]["leaflet_thicknesses"] = thickness;
   out << root;
   io::write_text_atomic(path, std::string(out.c_str()) + "\n");
-}
-
-void write_view_pvd(const fs::path& path) {
-  io::write_text_atomic(path,
-                        "<?xml version=\"1.0\"?>\n"
-                        "<VTKFile type=\"Collection\" version=\"0.1\" "
-                        "byte_order=\"LittleEndian\">\n"
-                        "  <Collection>\n"
-                        "    <DataSet timestep=\"0\" part=\"0\" file=\"truth/root.vtp\"/>\n"
-                        "    <DataSet timestep=\"0\" part=\"1\" file=\"truth/leaflets.vtp\"/>\n"
-                        "    <DataSet timestep=\"0\" part=\"2\" file=\"truth/cloud.vtu\"/>\n"
-                        "  </Collection>\n"
-                        "</VTKFile>\n");
 }
 
 void write_cloud_vtu(const fs::path& path, const SyntheticCloud& cloud) {
@@ -240,7 +236,8 @@ SyntheticPatientSummary write_synthetic_patient(const fs::path& folder, const Sy
     mesh::write_surface_vtp((staging / "truth" / "leaflets.vtp").string(), posed(all, cloud.pose),
                             fields);
     write_cloud_vtu(staging / "truth" / "cloud.vtu", cloud);
-    write_view_pvd(staging / "view.pvd");
+    io::write_parts_pvd(staging / "view.pvd",
+                        {"truth/root.vtp", "truth/leaflets.vtp", "truth/cloud.vtu"});
   }
   staged.commit();
 

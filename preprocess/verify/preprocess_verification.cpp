@@ -3,11 +3,14 @@
 #include <fmt/format.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
 
 #include "common/core/log.hpp"
+#include "common/mesh/checks.hpp"
+#include "common/mesh/hex_geometry.hpp"
 #include "preprocess/preprocess_stage.hpp"
 #include "preprocess/synth/synth_spec.hpp"
 #include "preprocess/synth/synthetic_cloud.hpp"
@@ -83,17 +86,61 @@ double worst_match(const std::vector<Eigen::Vector3d>& truth,
   return worst;
 }
 
+struct MeshMeasures {
+  double lumen_open = 1.0;  ///< 1 when the lumen is not watertight
+  double inverted = 0.0;    ///< hexahedra with a non-positive corner Jacobian
+  double min_scaled_jacobian = 0.0;
+  double hexahedra = 0.0;
+  double lumen_to_fit = 0.0;  ///< largest distance of a root-region lumen vertex to the fit [mm]
+  double area_error = 0.0;    ///< largest |quad mid-surface area / patch area - 1|
+  double sets_missing = 0.0;  ///< leaflets whose attachment/free-edge/commissure sets are empty
+};
+
 struct Measured {
   LandmarkErrors landmarks;
   SurfaceErrors surfaces;
+  MeshMeasures meshes;
 };
 
-Measured measure(const std::filesystem::path& spec_file, long seed) {
+MeshMeasures measure_meshes(const PreprocessResult& result) {
+  MeshMeasures m;
+  if (!result.meshes) return m;
+  const ValveMeshes& v = *result.meshes;
+  m.lumen_open = mesh::is_closed(v.lumen) ? 0.0 : 1.0;
+  m.hexahedra = static_cast<double>(v.leaflets.num_cells());
+  for (std::size_t c = 0; c < v.leaflets.num_cells(); ++c) {
+    const auto j = mesh::hex_corner_jacobians(mesh::cell_coordinates(v.leaflets, c));
+    if (*std::min_element(j.begin(), j.end()) <= 0.0) m.inverted += 1.0;
+  }
+  m.min_scaled_jacobian = mesh::min_scaled_jacobian(v.leaflets);
+  const RootSurfaceFit& root = *result.root_fit;
+  for (std::size_t t = 0; t < v.lumen.num_triangles(); ++t) {
+    if (v.lumen_region[t] != 0.0) continue;
+    for (auto id : v.lumen.triangles[t]) {
+      const Eigen::Vector3d x = result.frame.to_frame(v.lumen.points.col(id));
+      const double d = std::hypot(x.x(), x.y()) - root.radius(std::atan2(x.y(), x.x()), x.z());
+      m.lumen_to_fit = std::max(m.lumen_to_fit, std::abs(d));
+    }
+  }
+  for (std::size_t k = 0; k < v.leaflet_info.size(); ++k) {
+    const double patch = surface_area(result.leaflet_fits[k].surface);
+    m.area_error =
+        std::max(m.area_error, std::abs(v.leaflet_info[k].midsurface_area / patch - 1.0));
+    const std::string& L = v.leaflet_info[k].leaflet;
+    for (const char* set : {"attachment-", "free-edge-", "commissures-"}) {
+      const auto it = v.leaflets.node_sets.find(set + L);
+      if (it == v.leaflets.node_sets.end() || it->second.empty()) m.sets_missing += 1.0;
+    }
+  }
+  return m;
+}
+
+Measured measure(const std::filesystem::path& spec_file, long seed, bool make_meshes = false) {
   const synth::SynthSpec spec = synth::read_synth_spec(spec_file, {{"seed", std::to_string(seed)}});
   const synth::ValveAnatomy anatomy(spec.anatomy);
   const synth::SyntheticCloud cloud = synth::make_synthetic_cloud(anatomy, spec.cloud);
   const PreprocessInput input = input_from(anatomy, cloud, spec.id);
-  const PreprocessResult result = run_preprocess(input);
+  const PreprocessResult result = run_preprocess(input, {}, make_meshes);
   const ValveFrame& f = result.frame;
 
   std::vector<Eigen::Vector3d> commissures, nadirs;
@@ -106,6 +153,7 @@ Measured measure(const std::filesystem::path& spec_file, long seed) {
   }
   // The fitted leaflet patches against the true mid-surfaces (patient frame).
   Measured measured;
+  measured.meshes = measure_meshes(result);
   SurfaceErrors& se = measured.surfaces;
   for (std::size_t k = 0; k < result.leaflet_fits.size(); ++k) {
     const LeafletSurfaceFit& fit = result.leaflet_fits[k];
@@ -241,7 +289,8 @@ void add_surface_records(std::vector<VerificationRecord>& out, const std::string
 
 std::vector<std::string> preprocess_verification_cases() {
   return {"landmarks-tav", "landmarks-bav", "landmarks-bhv", "landmarks-poses", "root-tav",
-          "root-bav",      "root-bhv",      "surfaces-tav",  "surfaces-bav",    "surfaces-bhv"};
+          "root-bav",      "root-bhv",      "surfaces-tav",  "surfaces-bav",    "surfaces-bhv",
+          "meshes-tav",    "meshes-bav",    "meshes-bhv"};
 }
 
 std::vector<VerificationRecord> run_preprocess_verification(const VerifyOptions& options) {
@@ -272,6 +321,26 @@ std::vector<VerificationRecord> run_preprocess_verification(const VerifyOptions&
       std::vector<VerificationRecord> out;
       add_surface_records(out, std::string("surfaces-") + type, "",
                           measure(dir / (std::string(type) + ".yaml"), 1).surfaces);
+      return out;
+    });
+  }
+  for (const char* type : {"tav", "bav", "bhv"}) {
+    cases.emplace_back(std::string("meshes-") + type, [dir, type] {
+      std::vector<VerificationRecord> out;
+      const MeshMeasures m = measure(dir / (std::string(type) + ".yaml"), 1, true).meshes;
+      const std::string name = std::string("meshes-") + type;
+      const char* src = "issue 6: watertight root surface, no inverted hexahedra";
+      out.push_back(at_most(name, "lumen not watertight (1 = open)", m.lumen_open, 0.0, src));
+      out.push_back(at_most(name, "inverted hexahedra", m.inverted, 0.0, src));
+      out.push_back(at_most(name, "leaflets without attachment/free-edge/commissure sets",
+                            m.sets_missing, 0.0, "issue 6: node sets per leaflet"));
+      out.push_back(informational(name, "leaflet hexahedra", m.hexahedra, 0.0, "issue 6"));
+      out.push_back(informational(name, "minimum scaled Jacobian", m.min_scaled_jacobian, 1.0,
+                                  "issue 6: reported; 1 = rectangular"));
+      out.push_back(informational(name, "lumen vertices off the root fit, largest [mm]",
+                                  m.lumen_to_fit, 0.0, "issue 6"));
+      out.push_back(informational(name, "quad mid-surface vs patch area, relative", m.area_error,
+                                  0.0, "issue 6"));
       return out;
     });
   }

@@ -135,5 +135,49 @@ TEST(PatientFile, LeafletCountMustMatchTheValveType) {
   }
 }
 
+// The mesh section: lengths with units, defaults by valve type (reference/valve-data.md 1),
+// per-leaflet thicknesses, and errors naming the key.
+TEST(PatientFile, MeshSection) {
+  const fs::path folder = scratch("mesh");
+  fs::create_directories(folder);
+  std::ofstream(folder / "c.csv") << "1,2,3,0\n";
+  const std::string head =
+      "patient: {id: p, valve_type: bav, leaflets: [A, B]}\n"
+      "pointcloud:\n  - {file: c.csv, structure: root}\n";
+  std::ofstream(folder / "patient.yaml") << head;
+  PatientFile p = read_patient_file(folder);
+  ASSERT_EQ(p.mesh.thickness.size(), 2u);
+  EXPECT_DOUBLE_EQ(p.mesh.thickness[0], 0.41);  // native, valve-data.md 1
+  EXPECT_DOUBLE_EQ(p.mesh.leaflet_element_size, 0.8);
+  std::ofstream(folder / "patient.yaml")
+      << head
+      << "mesh: {leaflet_thicknesses: [0.4 mm, 0.6 mm], leaflet_element_size: 0.5 mm, "
+         "root_element_size: 1.5 mm, inlet_extension: 1 cm, outlet_extension: 0 mm}\n";
+  p = read_patient_file(folder);
+  EXPECT_NEAR(p.mesh.thickness[1], 0.6, 1e-12);
+  EXPECT_NEAR(p.mesh.leaflet_element_size, 0.5, 1e-12);
+  EXPECT_NEAR(p.mesh.root_element_size, 1.5, 1e-12);
+  EXPECT_NEAR(p.mesh.inlet_extension, 10.0, 1e-12);
+  EXPECT_NEAR(p.mesh.outlet_extension, 0.0, 1e-12);
+  auto error_of = [&](const std::string& mesh) {
+    std::ofstream(folder / "patient.yaml") << head << mesh;
+    try {
+      read_patient_file(folder);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  // A bare number is metres: 0.4 m is out of range, and the message names the key.
+  EXPECT_NE(error_of("mesh: {leaflet_thickness: 0.4}\n").find("leaflet_thickness"),
+            std::string::npos);
+  EXPECT_NE(error_of("mesh: {leaflet_thicknesses: [0.4 mm]}\n").find("1 values for 2 leaflets"),
+            std::string::npos);
+  EXPECT_NE(error_of("mesh: {leaflet_thickness: 0.4 mm, leaflet_thicknesses: [0.4 mm, 0.4 mm]}\n")
+                .find("keep one"),
+            std::string::npos);
+  EXPECT_NE(error_of("mesh: {leaflet_size: 0.4 mm}\n").find("leaflet_size"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace valvesim::preprocess

@@ -5,8 +5,14 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <set>
 
 #include "common/core/error.hpp"
+#include "common/io/hdf5_file.hpp"
+#include "common/mesh/checks.hpp"
+#include "common/mesh/hex_geometry.hpp"
+#include "common/mesh/readers.hpp"
+#include "common/mesh/surface_mesh.hpp"
 #include "preprocess/io/point_cloud_file.hpp"
 #include "preprocess/synth/synth_spec.hpp"
 #include "preprocess/synth/synthetic_patient.hpp"
@@ -43,6 +49,55 @@ TEST(PreprocessStage, WritesGeometry) {
   const std::string text((std::istreambuf_iterator<char>(frame)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("commissure-"), std::string::npos);
   EXPECT_NE(text.find("outlier removal"), std::string::npos);
+  EXPECT_NE(text.find("min_scaled_jacobian"), std::string::npos);
+
+  // The solid-shell meshes read back with the readers the solid solver uses.
+  ASSERT_TRUE(result.meshes.has_value());
+  const mesh::VolumeMesh& hexes = result.meshes->leaflets;
+  const mesh::VolumeMesh msh = mesh::read_gmsh((folder / "geometry/leaflets.msh").string());
+  EXPECT_EQ(msh.num_cells(), hexes.num_cells());
+  EXPECT_EQ(msh.cell_sets.at("leaflet-N"), hexes.cell_sets.at("leaflet-N"));
+  EXPECT_EQ(msh.node_sets.at("attachment-R"), hexes.node_sets.at("attachment-R"));
+  EXPECT_EQ(msh.face_sets.at("attachment").size(), hexes.face_sets.at("attachment").size());
+  const mesh::VolumeMesh vtu = mesh::read_vtu_mesh((folder / "geometry/leaflets.vtu").string());
+  EXPECT_EQ(vtu.fibres.size(), hexes.num_cells());
+  EXPECT_EQ(vtu.node_sets.at("free-edge"), hexes.node_sets.at("free-edge"));
+  EXPECT_EQ(vtu.node_sets.at("commissures-L").size(), 4u);  // two corners, both faces
+  EXPECT_GT(mesh::min_scaled_jacobian(vtu), 0.1);
+  // Each leaflet's fibres lie in its mid-surface and run from commissure to commissure.
+  for (std::size_t c = 0; c < hexes.num_cells(); ++c) {
+    const Eigen::Vector3d n = mesh::hex_midsurface_normal(mesh::cell_coordinates(hexes, c));
+    EXPECT_LT(std::abs(hexes.fibres[c].dot(n)), 1e-9);
+  }
+  // Thickness: the two faces of every hexahedron are the leaflet's thickness apart (synth
+  // writes the true thicknesses into patient.yaml's mesh section).
+  ASSERT_EQ(patient.mesh.thickness.size(), 3u);
+  const auto x = mesh::cell_coordinates(hexes, 0);
+  EXPECT_NEAR((x.col(4) - x.col(0)).norm(), patient.mesh.thickness[0], 1e-9);
+
+  // The lumen: closed, outward, with the inlet and outlet extensions and caps.
+  const mesh::SurfaceMesh lumen = mesh::read_surface((folder / "geometry/lumen.vtp").string());
+  EXPECT_TRUE(mesh::is_closed(lumen));
+  EXPECT_GT(mesh::enclosed_volume(lumen), 0.0);
+  std::set<double> regions(result.meshes->lumen_region.begin(), result.meshes->lumen_region.end());
+  EXPECT_EQ(regions, (std::set<double>{0, 1, 2, 3, 4}));
+
+  // STEP and HDF5.
+  std::ifstream step(folder / "geometry/valve.step");
+  std::string first;
+  std::getline(step, first);
+  EXPECT_EQ(first, "ISO-10303-21;");
+  const io::Hdf5File h5 = io::Hdf5File::open_read(folder / "geometry/valve.h5");
+  for (const char* d : {"/frame/axis", "/leaflets/R/surface/control_points",
+                        "/root/surface/knots_z", "/mesh/leaflets/hexahedra",
+                        "/mesh/leaflets/node_sets/attachment-N", "/mesh/lumen/triangles"}) {
+    EXPECT_TRUE(h5.exists(d)) << d;
+  }
+  std::vector<std::uint64_t> dims;
+  h5.read("/leaflets/R/surface/control_points", &dims);
+  EXPECT_EQ(dims, (std::vector<std::uint64_t>{6, 10, 3}));
+  EXPECT_EQ(h5.read_points("/mesh/lumen/points").cols(), lumen.points.cols());
+  EXPECT_TRUE(fs::exists(folder / "geometry/valve.pvd"));
 }
 
 // Coordinates in metres while patient.yaml says mm: the error says so and how to fix it.

@@ -10,3 +10,5 @@ pointcloud:
       - {value: 0, structure: root}
       - {value: 1, structure: leaflet-N}
       - {value: 2, structure: leaflet-RL}
+mesh:
+  leaflet_thicknesses: [0.4 mm, 0.4 mm]

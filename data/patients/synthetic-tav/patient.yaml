@@ -11,3 +11,5 @@ pointcloud:
       - {value: 1, structure: leaflet-R}
       - {value: 2, structure: leaflet-L}
       - {value: 3, structure: leaflet-N}
+mesh:
+  leaflet_thicknesses: [0.4 mm, 0.4 mm, 0.4 mm]

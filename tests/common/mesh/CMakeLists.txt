@@ -5,7 +5,8 @@ add_executable(test_mesh
   test_generators.cpp
   test_readers.cpp
   test_selection.cpp
-  test_surface.cpp)
+  test_surface.cpp
+  test_write_mesh.cpp)
 valvesim_target_defaults(test_mesh)
 target_link_libraries(test_mesh PRIVATE valvesim_mesh valvesim::gmsh ${VTK_LIBRARIES}
                       GTest::gtest_main)
