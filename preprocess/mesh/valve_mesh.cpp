@@ -494,6 +494,131 @@ LeafletMeshInfo extrude_leaflet(const ValveFrame& frame, const Eigen::Matrix3d& 
   return info;
 }
 
+/// The lumen's triangulation: the tube structured in (theta, z) on the fitted r(theta, z)
+/// (straight in the extensions; every other ring turned by half a step, so the triangles
+/// are near equilateral), closed by flat caps that gmsh triangulates inside the end rings'
+/// own vertices. (gmsh's surface meshers, given the OpenCASCADE loft of the same tube, can
+/// stall on its periodic parametrisation; the structured tube cannot.)
+void mesh_lumen(const ValveFrame& frame, const RootSurfaceFit& root, const ValveMeshParameters& p,
+                ValveMeshes& out) {
+  const double h = p.root_element_size;
+  const double z0 = root.z_min(), z1 = root.z_max();
+  const double z_in = z0 - p.inlet_extension, z_out = z1 + p.outlet_extension;
+  double perimeter = 0.0;
+  for (int j = 0; j <= 20; ++j) {
+    const double z = z0 + (z1 - z0) * j / 20.0;
+    double per = 0.0;
+    for (int i = 0; i < 360; ++i) per += root.radius(2.0 * kPi * i / 360.0, z) * 2.0 * kPi / 360.0;
+    perimeter = std::max(perimeter, per);
+  }
+  const int n_theta = std::max(12, static_cast<int>(std::ceil(perimeter / h)));
+  const double row = h * std::sqrt(3.0) / 2.0;  // ring spacing of equilateral triangles
+  std::vector<double> zs;
+  auto add_levels = [&](double a, double b, bool include_a) {
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a) / row)));
+    for (int k = include_a ? 0 : 1; k <= n; ++k) zs.push_back(a + (b - a) * k / n);
+  };
+  if (z_in < z0) add_levels(z_in, z0, true);
+  add_levels(z0, z1, zs.empty());
+  if (z_out > z1) add_levels(z1, z_out, false);
+  const auto rings = static_cast<int>(zs.size());
+  auto id = [&](int ring, int i) {
+    return static_cast<std::int32_t>(ring * n_theta + ((i % n_theta) + n_theta) % n_theta);
+  };
+  out.lumen.points.resize(3, static_cast<Eigen::Index>(rings) * n_theta);
+  for (int k = 0; k < rings; ++k) {
+    const double zf = std::clamp(zs[static_cast<std::size_t>(k)], z0, z1);
+    for (int i = 0; i < n_theta; ++i) {
+      const double t = 2.0 * kPi * (i + 0.5 * (k % 2)) / n_theta;
+      const double r = root.radius(t, zf);
+      out.lumen.points.col(id(k, i)) =
+          frame.from_frame(Vec3(r * std::cos(t), r * std::sin(t), zs[static_cast<std::size_t>(k)]));
+    }
+  }
+  // Ring k+1 is turned by +half a step when k is even, by -half when k is odd; both
+  // triangles per quad keep theta increasing then z increasing: outward (S_theta x S_z).
+  for (int k = 0; k + 1 < rings; ++k) {
+    const double zm = 0.5 * (zs[static_cast<std::size_t>(k)] + zs[static_cast<std::size_t>(k + 1)]);
+    const double region = zm < z0 ? 1.0 : (zm > z1 ? 2.0 : 0.0);
+    for (int i = 0; i < n_theta; ++i) {
+      if (k % 2 == 0) {
+        out.lumen.triangles.push_back({id(k, i), id(k, i + 1), id(k + 1, i)});
+        out.lumen.triangles.push_back({id(k, i + 1), id(k + 1, i + 1), id(k + 1, i)});
+      } else {
+        out.lumen.triangles.push_back({id(k, i), id(k, i + 1), id(k + 1, i + 1)});
+        out.lumen.triangles.push_back({id(k, i), id(k + 1, i + 1), id(k + 1, i)});
+      }
+      out.lumen_region.push_back(region);
+      out.lumen_region.push_back(region);
+    }
+  }
+  // Caps: gmsh triangulates each end ring's polygon, keeping its vertices.
+  const Vec3 axis = frame.axis.normalized();
+  for (int cap = 0; cap < 2; ++cap) {
+    const int ring = cap == 0 ? 0 : rings - 1;
+    with_gmsh(
+        "triangulating the lumen's caps", "change mesh.root_element_size in patient.yaml", [&] {
+          gmsh::model::add("cap");
+          std::vector<int> pts, lines;
+          for (int i = 0; i < n_theta; ++i) {
+            const Vec3 x = out.lumen.points.col(id(ring, i));
+            pts.push_back(gmsh::model::geo::addPoint(x.x(), x.y(), x.z(), h));
+          }
+          for (int i = 0; i < n_theta; ++i) {
+            lines.push_back(gmsh::model::geo::addLine(pts[i], pts[(i + 1) % n_theta]));
+          }
+          const int loop = gmsh::model::geo::addCurveLoop(lines);
+          const int surface = gmsh::model::geo::addPlaneSurface({loop});
+          gmsh::model::geo::synchronize();
+          for (int l : lines) gmsh::model::mesh::setTransfiniteCurve(l, 2);
+          gmsh::option::setNumber("Mesh.MeshSizeMin", h);
+          gmsh::option::setNumber("Mesh.MeshSizeMax", h);
+          gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 1);
+          gmsh::option::setNumber("Mesh.Algorithm", 6);
+          gmsh::option::setNumber("Mesh.RecombineAll", 0);
+          gmsh::option::setNumber("Mesh.SubdivisionAlgorithm", 0);
+          gmsh::option::setNumber("Mesh.Smoothing", 1);
+          gmsh::model::mesh::generate(2);
+          // gmsh node -> lumen vertex: the ring's own vertices by their point entity.
+          std::unordered_map<std::size_t, std::int32_t> vertex;
+          for (int i = 0; i < n_theta; ++i) {
+            std::vector<std::size_t> tags;
+            std::vector<double> c, pc;
+            gmsh::model::mesh::getNodes(tags, c, pc, 0, pts[i]);
+            for (auto t : tags) vertex[t] = id(ring, i);
+          }
+          std::vector<std::size_t> et, en;
+          gmsh::model::mesh::getElementsByType(kGmshTriangle, et, en, surface);
+          auto lumen_vertex = [&](std::size_t tag) {
+            auto it = vertex.find(tag);
+            if (it != vertex.end()) return it->second;
+            std::vector<double> c, pc;
+            gmsh::model::mesh::getNode(tag, c, pc);
+            const auto n = static_cast<std::int32_t>(out.lumen.points.cols());
+            out.lumen.points.conservativeResize(3, n + 1);
+            out.lumen.points.col(n) = Vec3(c[0], c[1], c[2]);
+            vertex[tag] = n;
+            return n;
+          };
+          const Vec3 outward = cap == 0 ? Vec3(-axis) : axis;
+          for (std::size_t t = 0; t < et.size(); ++t) {
+            std::array<std::int32_t, 3> tri{lumen_vertex(en[3 * t]), lumen_vertex(en[3 * t + 1]),
+                                            lumen_vertex(en[3 * t + 2])};
+            const Vec3 a = out.lumen.points.col(tri[0]);
+            const Vec3 nt =
+                (out.lumen.points.col(tri[1]) - a).cross(out.lumen.points.col(tri[2]) - a);
+            if (nt.dot(outward) < 0.0) std::swap(tri[1], tri[2]);
+            out.lumen.triangles.push_back(tri);
+            out.lumen_region.push_back(cap == 0 ? 3.0 : 4.0);
+          }
+          gmsh::model::remove();
+        });
+  }
+  out.lumen_info.axis = axis;
+  out.lumen_info.inlet_centre = frame.from_frame(Vec3(0, 0, zs.front()));
+  out.lumen_info.outlet_centre = frame.from_frame(Vec3(0, 0, zs.back()));
+}
+
 }  // namespace
 
 ValveMeshes mesh_valve(const ValveFrame& frame, const std::vector<LeafletSurfaceFit>& leaflets,
@@ -539,89 +664,7 @@ ValveMeshes mesh_valve(const ValveFrame& frame, const std::vector<LeafletSurface
   mesh::check_mesh(out.leaflets, "the leaflet meshes");
 
   // Lumen: closed triangulated surface.
-  with_gmsh("meshing the root lumen", "change mesh.root_element_size in patient.yaml", [&] {
-    gmsh::model::add("lumen");
-    const auto t0 = std::chrono::steady_clock::now();
-    const LumenGeometry g = add_lumen(frame, root, p);
-    occ::synchronize();
-    const auto t1 = std::chrono::steady_clock::now();
-    gmsh::option::setNumber("Mesh.MeshSizeMin", p.root_element_size);
-    gmsh::option::setNumber("Mesh.MeshSizeMax", p.root_element_size);
-    gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
-    gmsh::option::setNumber("Mesh.Algorithm", 6);  // Frontal-Delaunay
-    gmsh::option::setNumber("Mesh.RecombineAll", 0);
-    gmsh::option::setNumber("Mesh.SubdivisionAlgorithm", 0);
-    gmsh::option::setNumber("Mesh.Smoothing", 1);
-    gmsh::model::mesh::generate(2);
-    log::debug("preprocess: lumen CAD {:.2f} s, triangulation {:.2f} s",
-               std::chrono::duration<double>(t1 - t0).count(),
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count());
-    const Vec3 axis = frame.axis.normalized();
-    const Vec3 centre = frame.annulus_centre;
-    std::unordered_map<std::size_t, std::int32_t> local;
-    std::vector<std::size_t> node_tag;
-    std::vector<int> faces{g.lateral, g.caps[0], g.caps[1]};
-    for (int tag : faces) {
-      std::vector<std::size_t> et, en;
-      gmsh::model::mesh::getElementsByType(kGmshTriangle, et, en, tag);
-      if (et.empty()) continue;
-      std::vector<std::array<std::int32_t, 3>> tris;
-      for (std::size_t t = 0; t < et.size(); ++t) {
-        std::array<std::int32_t, 3> tri{};
-        for (int k = 0; k < 3; ++k) {
-          auto [it, fresh] =
-              local.emplace(en[3 * t + k], static_cast<std::int32_t>(node_tag.size()));
-          if (fresh) node_tag.push_back(en[3 * t + k]);
-          tri[k] = it->second;
-        }
-        tris.push_back(tri);
-      }
-      // Outward: away from the axis on the tubes, along -axis / +axis on the caps.
-      std::vector<double> c, pc;
-      Vec3 xs[3];
-      for (int k = 0; k < 3; ++k) {
-        gmsh::model::mesh::getNode(en[k], c, pc);
-        xs[k] = Vec3(c[0], c[1], c[2]);
-      }
-      const Vec3 nt = (xs[1] - xs[0]).cross(xs[2] - xs[0]);
-      const Vec3 mid = (xs[0] + xs[1] + xs[2]) / 3.0;
-      const bool lateral = tag == g.lateral;
-      Vec3 outward;
-      if (lateral) {
-        const Vec3 rel = mid - centre;
-        outward = rel - rel.dot(axis) * axis;
-      } else {
-        outward = (mid - centre).dot(axis) < 0.0 ? Vec3(-axis) : axis;
-      }
-      const bool flip = nt.dot(outward) < 0.0;
-      for (auto tri : tris) {
-        if (flip) std::swap(tri[1], tri[2]);
-        // Lateral triangles get their region from their height below.
-        const double region = lateral ? -1.0 : ((mid - centre).dot(axis) < 0.0 ? 3.0 : 4.0);
-        out.lumen.triangles.push_back(tri);
-        out.lumen_region.push_back(region);
-      }
-    }
-    out.lumen.points.resize(3, static_cast<Eigen::Index>(node_tag.size()));
-    for (std::size_t i = 0; i < node_tag.size(); ++i) {
-      std::vector<double> c, pc;
-      gmsh::model::mesh::getNode(node_tag[i], c, pc);
-      out.lumen.points.col(static_cast<Eigen::Index>(i)) = Vec3(c[0], c[1], c[2]);
-    }
-    for (std::size_t t = 0; t < out.lumen.triangles.size(); ++t) {
-      if (out.lumen_region[t] >= 0.0) continue;
-      const auto& tri = out.lumen.triangles[t];
-      const Vec3 mid = (out.lumen.points.col(tri[0]) + out.lumen.points.col(tri[1]) +
-                        out.lumen.points.col(tri[2])) /
-                       3.0;
-      const double z = frame.to_frame(mid).z();
-      out.lumen_region[t] = z < root.z_min() ? 1.0 : (z > root.z_max() ? 2.0 : 0.0);
-    }
-    out.lumen_info.axis = axis;
-    out.lumen_info.inlet_centre = frame.from_frame(Vec3(0, 0, g.z_inlet));
-    out.lumen_info.outlet_centre = frame.from_frame(Vec3(0, 0, g.z_outlet));
-    gmsh::model::remove();
-  });
+  mesh_lumen(frame, root, p, out);
   out.lumen.source = "the root lumen mesh";
   mesh::check_surface(out.lumen, out.lumen.source);
   LumenMeshInfo& li = out.lumen_info;

@@ -22,12 +22,18 @@
 // Fibres: per cell, the patch's circumferential direction S_u (commissure to commissure,
 // parallel to the free edge) at the cell's centre, projected on the cell's mid-surface.
 //
-// Root lumen: the fitted tube r(theta, z) lofted through rings (closed splines through
-// its points every ~1.5 mm of height), continued by straight inlet (ventricular) and outlet
-// (aortic) extensions of the end cross-sections and closed by flat caps; the pieces are
-// glued (OCC fragment) so the triangulation is conforming: a closed, watertight surface
-// with outward normals. Cell data "region": 0 root, 1 inlet extension, 2 outlet extension,
-// 3 inlet cap, 4 outlet cap.
+// Root lumen: a closed, watertight triangulated surface with outward normals. The tube is
+// triangulated on the fitted r(theta, z) itself, structured in (theta, z) with near
+// equilateral triangles of edge ~root_element_size (every other ring turned by half a
+// step), continued by straight inlet (ventricular) and outlet (aortic) extensions of the
+// end cross-sections; gmsh triangulates the two flat caps inside the end rings' own
+// vertices. (Given the OpenCASCADE loft of the same tube, gmsh 4.8's surface meshers can
+// stall on its periodic parametrisation; the structured tube cannot.) Cell data "region":
+// 0 root, 1 inlet extension, 2 outlet extension, 3 inlet cap, 4 outlet cap.
+//
+// CAD (write_valve_step): the leaflet patches and the lumen as one OpenCASCADE solid lofted
+// through cross-sections of the fit (every ~2.5 mm; every ~5 mm in the extensions; 64
+// points each) with its flat caps.
 #include <Eigen/Core>
 #include <filesystem>
 #include <string>
@@ -77,7 +83,7 @@ struct LumenMeshInfo {
   double volume = 0.0;                          ///< enclosed [mm^3]
   double area = 0.0;                            ///< [mm^2]
   double min_angle_deg = 0.0;                   ///< smallest triangle angle
-  Eigen::Vector3d inlet_centre, outlet_centre;  ///< centres of the caps
+  Eigen::Vector3d inlet_centre, outlet_centre;  ///< where the valve axis meets the caps
   Eigen::Vector3d axis;                         ///< unit, inlet -> outlet
 };
 

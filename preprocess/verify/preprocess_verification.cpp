@@ -116,11 +116,13 @@ MeshMeasures measure_meshes(const PreprocessResult& result) {
   const RootSurfaceFit& root = *result.root_fit;
   for (std::size_t t = 0; t < v.lumen.num_triangles(); ++t) {
     if (v.lumen_region[t] != 0.0) continue;
-    for (auto id : v.lumen.triangles[t]) {
-      const Eigen::Vector3d x = result.frame.to_frame(v.lumen.points.col(id));
-      const double d = std::hypot(x.x(), x.y()) - root.radius(std::atan2(x.y(), x.x()), x.z());
-      m.lumen_to_fit = std::max(m.lumen_to_fit, std::abs(d));
-    }
+    // The triangles' centres: the chord error of the triangulation.
+    const auto& tri = v.lumen.triangles[t];
+    const Eigen::Vector3d x = result.frame.to_frame(
+        (v.lumen.points.col(tri[0]) + v.lumen.points.col(tri[1]) + v.lumen.points.col(tri[2])) /
+        3.0);
+    const double d = std::hypot(x.x(), x.y()) - root.radius(std::atan2(x.y(), x.x()), x.z());
+    m.lumen_to_fit = std::max(m.lumen_to_fit, std::abs(d));
   }
   for (std::size_t k = 0; k < v.leaflet_info.size(); ++k) {
     const double patch = surface_area(result.leaflet_fits[k].surface);
@@ -337,7 +339,7 @@ std::vector<VerificationRecord> run_preprocess_verification(const VerifyOptions&
       out.push_back(informational(name, "leaflet hexahedra", m.hexahedra, 0.0, "issue 6"));
       out.push_back(informational(name, "minimum scaled Jacobian", m.min_scaled_jacobian, 1.0,
                                   "issue 6: reported; 1 = rectangular"));
-      out.push_back(informational(name, "lumen vertices off the root fit, largest [mm]",
+      out.push_back(informational(name, "lumen triangle centres off the root fit, largest [mm]",
                                   m.lumen_to_fit, 0.0, "issue 6"));
       out.push_back(informational(name, "quad mid-surface vs patch area, relative", m.area_error,
                                   0.0, "issue 6"));
