@@ -87,16 +87,23 @@ int main(int argc, char** argv) {
     for (const auto& [name, t] : step_seconds) row(name.c_str(), t);
     row("valve frame and landmarks", result.frame_seconds);
     row("leaflet and root B-spline fits", result.fit_seconds);
-    row("write geometry/", t_write);
+    row("meshes (leaflet hexahedra, lumen)", result.mesh_seconds);
+    row("write geometry/ (STEP, meshes, h5)", t_write);
     row("whole stage", total);
     row("baseline: one kNN pass (k = 16)", t_knn);
     std::printf("throughput: %.0f points/s; issue 6 goal: whole stage <= 60 s for 50k points: %s\n",
                 static_cast<double>(summary.points) / total, total <= 60.0 ? "met" : "NOT met");
     if (!json_file.empty()) {
-      nlohmann::json j = {{"points", summary.points}, {"spacing_mm", spacing},
-                          {"read_s", t_read},         {"frame_s", result.frame_seconds},
-                          {"write_s", t_write},       {"total_s", total},
-                          {"baseline_knn_s", t_knn},  {"ratio_total_to_knn", total / t_knn},
+      nlohmann::json j = {{"points", summary.points},
+                          {"spacing_mm", spacing},
+                          {"read_s", t_read},
+                          {"frame_s", result.frame_seconds},
+                          {"fit_s", result.fit_seconds},
+                          {"mesh_s", result.mesh_seconds},
+                          {"write_s", t_write},
+                          {"total_s", total},
+                          {"baseline_knn_s", t_knn},
+                          {"ratio_total_to_knn", total / t_knn},
                           {"steps_s", step_seconds}};
       io::write_text_atomic(json_file, j.dump(2) + "\n");
     }

@@ -257,6 +257,28 @@ double raphe_parameter(const ValveFrame& frame, const LeafletSurfaceFit& fit) {
   return best_u;
 }
 
+/// Smallest scaled Jacobian over the corners of the quadrangles on surface `tag`, each
+/// measured in its own mean plane (what the extruded hexahedra inherit).
+double quad_scaled_jacobian(int tag) {
+  std::vector<std::size_t> qtags, qnodes;
+  gmsh::model::mesh::getElementsByType(kGmshQuad, qtags, qnodes, tag);
+  double worst = qtags.empty() ? -1.0 : 1.0;
+  for (std::size_t q = 0; q < qtags.size(); ++q) {
+    Vec3 x[4];
+    for (int k = 0; k < 4; ++k) {
+      std::vector<double> c, pc;
+      gmsh::model::mesh::getNode(qnodes[4 * q + k], c, pc);
+      x[k] = Vec3(c[0], c[1], c[2]);
+    }
+    const Vec3 n = (x[2] - x[0]).cross(x[3] - x[1]).normalized();
+    for (int k = 0; k < 4; ++k) {
+      const Vec3 a = x[(k + 1) % 4] - x[k], b = x[(k + 3) % 4] - x[k];
+      worst = std::min(worst, a.cross(b).dot(n) / (a.norm() * b.norm()));
+    }
+  }
+  return worst;
+}
+
 /// Meshes one leaflet surface (already meshed by gmsh as entity `tag`) into hexahedra
 /// appended to `out`.
 LeafletMeshInfo extrude_leaflet(const ValveFrame& frame, const Eigen::Matrix3d& rotation,
@@ -633,30 +655,54 @@ ValveMeshes mesh_valve(const ValveFrame& frame, const std::vector<LeafletSurface
   std::lock_guard<std::mutex> lock(mesh::detail::gmsh_mutex());
   mesh::detail::GmshSession session;
 
-  // Leaflets: one model, all-quad mid-surfaces.
-  with_gmsh("meshing the leaflets", "change mesh.leaflet_element_size in patient.yaml", [&] {
-    gmsh::model::add("leaflets");
-    std::vector<int> tags;
-    for (const auto& fit : leaflets) tags.push_back(add_leaflet_surface(frame, fit.surface));
-    occ::synchronize();
-    // Triangles of twice the size, recombined (Blossom) and every element split into
-    // quadrangles (all-quad by construction; the split halves the edge length), smoothed.
-    // Blossom's own full-quad mode left triangles near the degenerate commissure edges.
-    gmsh::option::setNumber("Mesh.MeshSizeMin", 2.0 * p.leaflet_element_size);
-    gmsh::option::setNumber("Mesh.MeshSizeMax", 2.0 * p.leaflet_element_size);
-    gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
-    gmsh::option::setNumber("Mesh.Algorithm", 1);  // MeshAdapt (8 segfaults in gmsh 4.8)
-    gmsh::option::setNumber("Mesh.RecombineAll", 1);
-    gmsh::option::setNumber("Mesh.RecombinationAlgorithm", 1);  // Blossom
-    gmsh::option::setNumber("Mesh.SubdivisionAlgorithm", 1);    // all quadrangles
-    gmsh::option::setNumber("Mesh.Smoothing", 30);
-    gmsh::model::mesh::generate(2);
-    for (std::size_t k = 0; k < leaflets.size(); ++k) {
+  // Leaflets: each in its own model, all-quad mid-surfaces. Triangles of twice the size,
+  // recombined (Blossom) and every element split into quadrangles (all-quad by construction;
+  // the split halves the edge length), smoothed. Blossom's own full-quad mode left
+  // triangles near the degenerate commissure edges. The surface mesher is chosen per
+  // leaflet: the first of MeshAdapt, Frontal-Delaunay, Delaunay whose quadrangles all have
+  // a scaled Jacobian of 0.3 or more, else the best of them (8 segfaults in gmsh 4.8).
+  for (std::size_t k = 0; k < leaflets.size(); ++k) {
+    const std::string& L = leaflets[k].leaflet;
+    with_gmsh("meshing leaflet " + L, "change mesh.leaflet_element_size in patient.yaml", [&] {
+      auto mesh_with = [&](int algorithm) {
+        gmsh::model::add("leaflet");
+        const int tag = add_leaflet_surface(frame, leaflets[k].surface);
+        occ::synchronize();
+        gmsh::option::setNumber("Mesh.MeshSizeMin", 2.0 * p.leaflet_element_size);
+        gmsh::option::setNumber("Mesh.MeshSizeMax", 2.0 * p.leaflet_element_size);
+        gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
+        gmsh::option::setNumber("Mesh.Algorithm", algorithm);
+        gmsh::option::setNumber("Mesh.RecombineAll", 1);
+        gmsh::option::setNumber("Mesh.RecombinationAlgorithm", 1);  // Blossom
+        gmsh::option::setNumber("Mesh.SubdivisionAlgorithm", 1);    // all quadrangles
+        gmsh::option::setNumber("Mesh.Smoothing", 30);
+        gmsh::model::mesh::generate(2);
+        return tag;
+      };
+      const int algorithms[] = {1, 6, 5};
+      int best = algorithms[0];
+      double best_quality = -std::numeric_limits<double>::infinity();
+      int tag = -1;
+      for (int a : algorithms) {
+        tag = mesh_with(a);
+        const double q = quad_scaled_jacobian(tag);
+        log::debug(
+            "preprocess: leaflet-{}: gmsh algorithm {}: quadrangle scaled Jacobian >= {:.3f}", L, a,
+            q);
+        if (q > best_quality) {
+          best_quality = q;
+          best = a;
+        }
+        if (q >= 0.3) break;
+        gmsh::model::remove();
+        tag = -1;
+      }
+      if (tag < 0) tag = mesh_with(best);
       out.leaflet_info.push_back(
-          extrude_leaflet(frame, rotation, leaflets[k], tags[k], p.thickness[k], p, out.leaflets));
-    }
-    gmsh::model::remove();
-  });
+          extrude_leaflet(frame, rotation, leaflets[k], tag, p.thickness[k], p, out.leaflets));
+      gmsh::model::remove();
+    });
+  }
   for (auto& [name, set] : out.leaflets.node_sets) {
     std::sort(set.begin(), set.end());
     set.erase(std::unique(set.begin(), set.end()), set.end());
