@@ -20,7 +20,10 @@ config::Schema make_schema() {
   label.integer("value", config::required, "label value in the file")
       .string("structure", config::required, "root or leaflet-<name>");
   config::Schema cloud;
-  cloud.string("file", config::required, "point-cloud file (.ply or .csv), relative to the folder")
+  cloud
+      .string("file", config::required,
+              "point-cloud file (.ply, .csv, .xyz, .txt, .vtp, .vtu, .vtk or .stl), relative to "
+              "the folder")
       .string("structure", config::optional, "the structure of a single-structure file")
       .list("labels", label, "label value -> structure of a labelled file");
   using config::Range;
@@ -47,7 +50,9 @@ config::Schema make_schema() {
   schema.section("patient", patient, "who and what", config::required)
       .list("pointcloud", cloud, "the point-cloud files", config::required)
       .section("mesh", mesh, "leaflet and lumen meshes (docs/preprocess.md)")
-      .string("landmarks", config::optional, "3D Slicer markups JSON with user landmarks");
+      .string("landmarks", config::optional,
+              "3D Slicer markups JSON with user landmarks (commissure-*, nadir-*) that replace the "
+              "detected ones");
   return schema;
 }
 
@@ -150,12 +155,12 @@ PatientFile read_patient_file(const std::filesystem::path& folder) {
     out.mesh.outlet_extension = m.real("outlet_extension") * 1e3;
   }
   if (root.has("landmarks")) {
-    // Declared so that the format is settled; using the user's landmarks instead of the
-    // detected ones is not implemented yet, and silently ignoring them would mislead.
-    throw Error("user landmarks are not used by this version of valvesim yet",
-                root.where("landmarks"),
-                "remove the key: `valvesim preprocess` finds the commissures, nadirs and annulus "
-                "itself and writes them to geometry/landmarks.mrk.json for checking");
+    const std::filesystem::path file = folder / root.string("landmarks");
+    if (!std::filesystem::exists(file)) {
+      throw Error("the landmarks file " + file.string() + " does not exist",
+                  root.where("landmarks"), "check the path (relative to the patient folder)");
+    }
+    out.landmarks = file;
   }
   return out;
 }

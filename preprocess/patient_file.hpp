@@ -19,7 +19,8 @@
 //     root_element_size: 1.0 mm
 //     inlet_extension: 25 mm     # straight lumen below the root's cloud
 //     outlet_extension: 50 mm    # and above it
-//   landmarks: landmarks.mrk.json   # reserved: user landmarks (not used yet: an error)
+//   landmarks: landmarks.mrk.json   # optional user landmarks (3D Slicer markups): they
+//                                   # replace the detected commissures and nadirs
 //
 // A file holding one structure only names it with `structure:` instead of `labels:`.
 #include <filesystem>
@@ -54,6 +55,7 @@ struct PatientFile {
   std::vector<std::string> leaflets;
   std::vector<PointCloudInput> clouds;
   MeshSettings mesh;
+  std::optional<std::filesystem::path> landmarks;  ///< user landmarks (folder / the file)
 };
 
 const config::Schema& patient_schema();
@@ -63,7 +65,7 @@ const config::Schema& patient_schema();
 /// neither `root` nor `leaflet-<one of the leaflets>`, a label value given twice, a cloud
 /// with neither `structure` nor `labels`, missing files, `mesh` values out of range (a bare
 /// number is metres: write "0.4 mm"), both `leaflet_thickness` and `leaflet_thicknesses` or
-/// a thickness count that is not the leaflet count, and (for now) a `landmarks` key.
+/// a thickness count that is not the leaflet count, and a `landmarks` file that is missing.
 PatientFile read_patient_file(const std::filesystem::path& patient_folder);
 
 }  // namespace valvesim::preprocess

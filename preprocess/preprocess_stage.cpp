@@ -39,6 +39,12 @@ PreprocessInput load_patient_input(const PatientFile& patient) {
   input.valve_type = patient.valve_type;
   input.leaflets = patient.leaflets;
   input.mesh = patient.mesh;
+  if (patient.landmarks) {
+    input.landmarks_source = patient.landmarks->string();
+    for (const auto& [label, x] : read_markups(*patient.landmarks)) {
+      input.user_landmarks.push_back({label, x});
+    }
+  }
   std::vector<std::string> order{"root"};
   for (const std::string& l : patient.leaflets) order.push_back("leaflet-" + l);
   std::map<std::string, std::vector<Eigen::Vector3d>> gathered;
@@ -138,6 +144,9 @@ PreprocessResult run_preprocess_steps(const PreprocessInput& input,
   result.frame = find_valve_frame(result.cleaned[0].points, result.cleaned[0].normals, leaflets);
   result.frame_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!input.user_landmarks.empty()) {
+    apply_user_landmarks(result.frame, input.user_landmarks, input.landmarks_source);
+  }
   const ValveFrame& f = result.frame;
   log::info(
       "preprocess: annulus diameter {:.2f} mm, STJ diameter {:.2f} mm, {} commissures, {} "
@@ -206,6 +215,46 @@ PreprocessResult run_preprocess_steps(const PreprocessInput& input,
 }
 
 }  // namespace
+
+void apply_user_landmarks(ValveFrame& frame, const std::vector<NamedPoint>& user,
+                          const std::string& source) {
+  std::set<std::string> replaced;
+  for (const NamedPoint& u : user) {
+    std::vector<NamedPoint>* list = nullptr;
+    if (u.name.rfind("commissure-", 0) == 0) list = &frame.commissures;
+    if (u.name.rfind("nadir-", 0) == 0) list = &frame.nadirs;
+    if (list == nullptr) {
+      throw Error("user landmark '" + u.name + "' is neither a commissure nor a nadir",
+                  file_context(source, "label", u.name),
+                  "name user landmarks commissure-<A>-<B> or nadir-<leaflet> (the annulus and "
+                  "STJ are measured from the root)");
+    }
+    if (list->empty()) continue;
+    auto best = list->begin();
+    bool exact = false;
+    for (auto it = list->begin(); it != list->end(); ++it) {
+      if (it->name == u.name) {
+        best = it;
+        exact = true;
+        break;
+      }
+      if ((it->position - u.position).norm() < (best->position - u.position).norm()) best = it;
+    }
+    if (!replaced.insert(best->name).second) {
+      throw Error("two user landmarks replace the detected " + best->name,
+                  file_context(source, "label", u.name),
+                  "give each landmark once, named as in geometry/landmarks.mrk.json");
+    }
+    const double moved = (best->position - u.position).norm();
+    if (moved > 3.0) {
+      log::warn("preprocess: user landmark {} is {:.1f} mm from the detected {}: check it", u.name,
+                moved, best->name);
+    }
+    log::info("preprocess: user landmark {} replaces the detected {}{} (moved {:.2f} mm)", u.name,
+              best->name, exact ? "" : " (nearest)", moved);
+    best->position = u.position;
+  }
+}
 
 namespace {
 

@@ -29,6 +29,9 @@ struct PreprocessInput {
   std::vector<std::string> leaflets;
   std::vector<StructurePoints> structures;  ///< root first, then the leaflets in order
   MeshSettings mesh;                        ///< patient.yaml `mesh:` (mm)
+  /// User landmarks (patient.yaml `landmarks:`; patient frame, mm) and their file.
+  std::vector<NamedPoint> user_landmarks;
+  std::string landmarks_source;
 };
 
 struct PreprocessResult {
@@ -48,10 +51,19 @@ struct PreprocessResult {
 /// whose size says metres while mm is declared (or the reverse).
 PreprocessInput load_patient_input(const PatientFile& patient);
 
-/// Cleans every structure, finds the frame, fits the surfaces and (with make_meshes) makes
-/// the meshes. Errors name input.source and the structure.
+/// Cleans every structure, finds the frame (user landmarks replace detected ones: see
+/// apply_user_landmarks), fits the surfaces and (with make_meshes) makes the meshes. Errors
+/// name input.source and the structure.
 PreprocessResult run_preprocess(const PreprocessInput& input,
                                 const CleaningParameters& cleaning = {}, bool make_meshes = true);
+
+/// Replaces detected landmarks by the user's: a `commissure-...` point replaces the detected
+/// commissure of the same name, else the nearest detected commissure; a `nadir-...` point
+/// likewise among the nadirs. Each replacement is logged with the distance moved (a warning
+/// above 3 mm). The annulus and STJ stay as measured from the root. Throws Error naming
+/// `source` and the label for any other name, or for two user points on one landmark.
+void apply_user_landmarks(ValveFrame& frame, const std::vector<NamedPoint>& user,
+                          const std::string& source);
 
 /// Writes geometry/ of the patient folder atomically as a whole: cleaned.ply, frame.yaml,
 /// landmarks.mrk.json, leaflets.vtp and root.vtp (the fitted surfaces), valve.step,

@@ -6,6 +6,7 @@ add_library(valvesim_io
   csv_writer.cpp
   hdf5_file.cpp
   pvd_writer.cpp
+  vtk_points.cpp
   vtu_writer.cpp
   xml_text.cpp
   xdmf_writer.cpp)

@@ -15,6 +15,8 @@
 
 #include "common/core/error.hpp"
 #include "common/io/atomic_file.hpp"
+#include "common/io/vtk_points.hpp"
+#include "common/mesh/surface_mesh.hpp"
 
 namespace valvesim::preprocess {
 
@@ -32,7 +34,41 @@ std::string extension_of(const std::filesystem::path& path) {
 
 Error unknown_extension(const std::filesystem::path& path) {
   return Error("unknown point-cloud format '" + path.extension().string() + "'", file_context(path),
-               "use a .ply or .csv file");
+               "use a .ply, .csv, .xyz, .txt, .vtp, .vtu, .vtk or .stl file");
+}
+
+/// Points and labels from a VTK file (points of any dataset, point array `label`).
+LabelledPointCloud read_vtk(const std::filesystem::path& path) {
+  const io::VtkPointsFile f = io::read_vtk_points(path);
+  LabelledPointCloud cloud;
+  cloud.points = f.points;
+  if (cloud.points.cols() == 0) {
+    throw Error("the file has no points", file_context(path), "export the cloud again");
+  }
+  for (Eigen::Index i = 0; i < cloud.points.cols(); ++i) {
+    if (!cloud.points.col(i).allFinite()) {
+      throw Error("point " + std::to_string(i) + " has a non-finite coordinate", file_context(path),
+                  "remove or repair that point");
+    }
+  }
+  for (std::size_t i = 0; i < f.label.size(); ++i) {
+    const double l = f.label[i];
+    if (!std::isfinite(l) || l != std::round(l) || std::abs(l) > 1e9) {
+      throw Error(
+          "point " + std::to_string(i) + " has the label " + std::to_string(l) + ", not an integer",
+          file_context(path, "label"), "store the labels as integers");
+    }
+    cloud.labels.push_back(static_cast<int>(l));
+  }
+  return cloud;
+}
+
+/// The vertices of an STL surface (duplicates merged), without labels.
+LabelledPointCloud read_stl(const std::filesystem::path& path) {
+  const mesh::SurfaceMesh s = mesh::read_surface(path.string());
+  LabelledPointCloud cloud;
+  cloud.points = s.points;
+  return cloud;
 }
 
 template <class T>
@@ -220,7 +256,9 @@ LabelledPointCloud read_point_cloud(const std::filesystem::path& path) {
   }
   const std::string ext = extension_of(path);
   if (ext == ".ply") return read_ply(path);
-  if (ext == ".csv") return read_csv(path);
+  if (ext == ".csv" || ext == ".xyz" || ext == ".txt") return read_csv(path);
+  if (ext == ".vtp" || ext == ".vtu" || ext == ".vtk") return read_vtk(path);
+  if (ext == ".stl") return read_stl(path);
   throw unknown_extension(path);
 }
 

@@ -10,6 +10,11 @@
 //    ignored), then one point per line, values separated by commas or spaces; without a
 //    header the columns are x, y, z and optionally the label. Blank lines and lines
 //    starting with # are skipped. valvesim writes `x,y,z,label`.
+//  - .xyz, .txt: read as .csv (whitespace-separated x y z [label], or with a header).
+//  - .vtp, .vtu (any VTK XML dataset) and legacy .vtk: the dataset's points (cells are
+//    ignored) and an integer-valued point array `label` if there is one (read only).
+//  - .stl (ascii or binary): the surface's vertices, duplicates merged, no labels (read
+//    only; one structure per file).
 // Files are written atomically (a temporary name, then rename). No CGAL header here.
 #include <Eigen/Core>
 #include <filesystem>
@@ -31,8 +36,9 @@ struct LabelledPointCloud {
 void write_point_cloud(const std::filesystem::path& path, const LabelledPointCloud& cloud,
                        const std::string& comment = {});
 
-/// Reads a .ply or .csv cloud. Throws Error naming the file (and for CSV the line) when it
-/// is missing, empty, truncated, holds non-finite coordinates or a malformed line.
+/// Reads a cloud in any of the formats above. Throws Error naming the file (and for CSV the
+/// line) when it is missing, empty, truncated, holds non-finite coordinates, non-integer
+/// labels or a malformed line, or has an unknown extension.
 LabelledPointCloud read_point_cloud(const std::filesystem::path& path);
 
 }  // namespace valvesim::preprocess

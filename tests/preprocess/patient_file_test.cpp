@@ -123,7 +123,7 @@ TEST(PatientFile, LeafletCountMustMatchTheValveType) {
       << "patient: {id: p, valve_type: bav, leaflets: [A, B]}\n"
          "pointcloud:\n  - {file: missing.csv, structure: root}\n";
   EXPECT_THROW(read_patient_file(folder), Error);
-  // User landmarks are not used yet: an error, not silently ignored.
+  // User landmarks: the file must exist.
   std::ofstream(folder / "patient.yaml")
       << "patient: {id: p, valve_type: bav, leaflets: [A, B]}\n"
          "pointcloud:\n  - {file: c.csv, structure: root}\nlandmarks: l.mrk.json\n";
@@ -131,8 +131,11 @@ TEST(PatientFile, LeafletCountMustMatchTheValveType) {
     read_patient_file(folder);
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("not used"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("l.mrk.json"), std::string::npos);
+    EXPECT_EQ(e.where().line, 4);
   }
+  std::ofstream(folder / "l.mrk.json") << "{}";
+  EXPECT_EQ(read_patient_file(folder).landmarks.value(), folder / "l.mrk.json");
 }
 
 // The mesh section: lengths with units, defaults by valve type (reference/valve-data.md 1),

@@ -1,4 +1,5 @@
-// Labelled point-cloud files: PLY (through CGAL) and CSV round trips and bad input.
+// Labelled point-cloud files: PLY (through CGAL) and CSV round trips, the read-only formats
+// (XYZ, VTK, STL) and bad input.
 #include "preprocess/io/point_cloud_file.hpp"
 
 #include <gtest/gtest.h>
@@ -6,6 +7,7 @@
 #include <fstream>
 
 #include "common/core/error.hpp"
+#include "common/mesh/surface_mesh.hpp"
 #include "tests/preprocess/synthetic_input.hpp"
 
 namespace valvesim::preprocess {
@@ -104,6 +106,92 @@ TEST(PointCloudFile, BadInputNamesFileAndLine) {
   LabelledPointCloud unlabelled = sample();
   unlabelled.labels.pop_back();
   EXPECT_THROW(write_point_cloud(scratch("x.ply"), unlabelled), Error);
+}
+
+// The read-only formats: .xyz/.txt as CSV, the points (and `label`) of VTK files, the
+// vertices of an STL surface.
+TEST(PointCloudFile, XyzVtkAndStlReaders) {
+  const LabelledPointCloud c = sample();
+  const fs::path xyz = scratch("cloud.xyz");
+  {
+    std::ofstream out(xyz);
+    out.precision(12);
+    for (Eigen::Index i = 0; i < c.points.cols(); ++i) {
+      out << c.points(0, i) << " " << c.points(1, i) << "\t" << c.points(2, i) << " "
+          << c.labels[static_cast<std::size_t>(i)] << "\n";
+    }
+  }
+  expect_same(read_point_cloud(xyz), c);
+
+  // A legacy ASCII .vtk poly data with vertices and a label array.
+  const fs::path vtk = scratch("cloud.vtk");
+  {
+    std::ofstream out(vtk);
+    out.precision(12);
+    out << "# vtk DataFile Version 3.0\nvalvesim test\nASCII\nDATASET POLYDATA\nPOINTS "
+        << c.points.cols() << " double\n";
+    for (Eigen::Index i = 0; i < c.points.cols(); ++i) {
+      out << c.points(0, i) << " " << c.points(1, i) << " " << c.points(2, i) << "\n";
+    }
+    out << "POINT_DATA " << c.points.cols() << "\nSCALARS label int 1\nLOOKUP_TABLE default\n";
+    for (int l : c.labels) out << l << "\n";
+  }
+  expect_same(read_point_cloud(vtk), c);
+
+  // A .vtp (through the surface writer, with a point array `label`) and its points.
+  mesh::SurfaceMesh tri;
+  tri.points = c.points;
+  tri.triangles = {{0, 1, 2}, {0, 2, 3}};
+  mesh::SurfaceFields fields;
+  Eigen::MatrixXd label(1, 4);
+  label << 0, 1, 3, 2;
+  fields.point_data["label"] = label;
+  const fs::path vtp = scratch("cloud.vtp");
+  mesh::write_surface_vtp(vtp.string(), tri, fields);
+  expect_same(read_point_cloud(vtp), c);
+
+  // An ASCII STL of the same two triangles: four vertices (shared ones merged), no labels.
+  const fs::path stl = scratch("cloud.stl");
+  {
+    std::ofstream out(stl);
+    out.precision(12);
+    out << "solid s\n";
+    for (const auto& t : tri.triangles) {
+      out << " facet normal 0 0 1\n  outer loop\n";
+      for (auto v : t) {
+        out << "   vertex " << c.points(0, v) << " " << c.points(1, v) << " " << c.points(2, v)
+            << "\n";
+      }
+      out << "  endloop\n endfacet\n";
+    }
+    out << "endsolid s\n";
+  }
+  const LabelledPointCloud from_stl = read_point_cloud(stl);
+  EXPECT_EQ(from_stl.size(), 4u);
+  EXPECT_TRUE(from_stl.labels.empty());
+
+  // Bad input: a label that is not an integer; a file that is not VTK; unknown extension.
+  fields.point_data["label"](0, 1) = 0.5;
+  const fs::path half = scratch("half.vtp");
+  mesh::write_surface_vtp(half.string(), tri, fields);
+  try {
+    read_point_cloud(half);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not an integer"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("half.vtp"), std::string::npos) << e.what();
+  }
+  const fs::path garbage = scratch("garbage.vtu");
+  std::ofstream(garbage) << "this is not a VTK file\n";
+  EXPECT_THROW(read_point_cloud(garbage), Error);
+  const fs::path unknown = scratch("cloud.las");
+  std::ofstream(unknown) << "1 2 3\n";
+  try {
+    read_point_cloud(unknown);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(".stl"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

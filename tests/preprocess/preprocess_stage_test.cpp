@@ -13,6 +13,7 @@
 #include "common/mesh/hex_geometry.hpp"
 #include "common/mesh/readers.hpp"
 #include "common/mesh/surface_mesh.hpp"
+#include "preprocess/io/markups_file.hpp"
 #include "preprocess/io/point_cloud_file.hpp"
 #include "preprocess/synth/synth_spec.hpp"
 #include "preprocess/synth/synthetic_patient.hpp"
@@ -143,6 +144,54 @@ TEST(PreprocessStage, UndeclaredLabelsAndMissingStructuresAreErrors) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("leaflet-N"), std::string::npos);
   }
+}
+
+// User landmarks (3D Slicer markups, RAS or LPS) replace detected commissures and nadirs:
+// by name, else the nearest; other names and duplicates are errors naming the file.
+TEST(PreprocessStage, UserLandmarksReplaceDetectedOnes) {
+  const fs::path file = scratch("user.mrk.json");
+  std::ofstream(file) << R"({"markups": [
+    {"type": "Fiducial", "coordinateSystem": "RAS", "coordinateUnits": "mm",
+     "controlPoints": [{"label": "commissure-A-B", "position": [-1.0, -2.0, 3.0]}]},
+    {"type": "Fiducial", "controlPoints": [{"label": "nadir-X", "position": [9.5, 0.0, 0.0]}]}]})";
+  const auto points = read_markups(file);
+  ASSERT_EQ(points.size(), 2u);
+  EXPECT_EQ(points[0].second, Eigen::Vector3d(1.0, 2.0, 3.0));  // RAS -> LPS
+  ValveFrame frame;
+  frame.commissures = {{"commissure-A-B", Eigen::Vector3d(0.0, 0.0, 0.0)},
+                       {"commissure-B-A", Eigen::Vector3d(5.0, 0.0, 0.0)}};
+  frame.nadirs = {{"nadir-A", Eigen::Vector3d(0.0, 0.0, -5.0)},
+                  {"nadir-B", Eigen::Vector3d(10.0, 0.0, 0.0)}};
+  std::vector<NamedPoint> user;
+  for (const auto& [label, x] : points) user.push_back({label, x});
+  apply_user_landmarks(frame, user, file.string());
+  EXPECT_EQ(frame.commissures[0].position, Eigen::Vector3d(1.0, 2.0, 3.0));  // by name
+  EXPECT_EQ(frame.commissures[1].position, Eigen::Vector3d(5.0, 0.0, 0.0));
+  EXPECT_EQ(frame.nadirs[1].position, Eigen::Vector3d(9.5, 0.0, 0.0));  // the nearest
+  EXPECT_EQ(frame.nadirs[0].position, Eigen::Vector3d(0.0, 0.0, -5.0));
+  try {
+    apply_user_landmarks(frame, {{"annulus-centre", Eigen::Vector3d::Zero()}}, file.string());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("user.mrk.json"), std::string::npos);
+  }
+  EXPECT_THROW(
+      apply_user_landmarks(
+          frame, {{"nadir-1", Eigen::Vector3d(10, 0, 0)}, {"nadir-2", Eigen::Vector3d(10, 0, 0.1)}},
+          file.string()),
+      Error);
+  // Bad files: not JSON (the line is named), no markups, a point without position.
+  std::ofstream(file) << "{\n  \"markups\": [\n  oops\n]}";
+  try {
+    read_markups(file);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where().line, 3);
+  }
+  std::ofstream(file) << R"({"markups": []})";
+  EXPECT_THROW(read_markups(file), Error);
+  std::ofstream(file) << R"({"markups": [{"controlPoints": [{"label": "nadir-A"}]}]})";
+  EXPECT_THROW(read_markups(file), Error);
 }
 
 }  // namespace
