@@ -1,5 +1,6 @@
 #include "preprocess/fit/bspline_surface.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <stdexcept>
 
@@ -116,6 +117,21 @@ void BSplineSurface::derivatives(double u, double v, Eigen::Vector3d& s, Eigen::
       sv += bu[ia] * dv[ib] * c;
     }
   }
+}
+
+Eigen::Vector2d BSplineSurface::closest(const Eigen::Vector3d& x, Eigen::Vector2d uv) const {
+  for (int it = 0; it < 8; ++it) {
+    Eigen::Vector3d p, su, sv;
+    derivatives(uv.x(), uv.y(), p, su, sv);
+    Eigen::Matrix<double, 3, 2> j;
+    j << su, sv;
+    Eigen::Matrix2d n = j.transpose() * j;
+    n.diagonal().array() += 1e-9 * (n.trace() + 1e-12);
+    const Eigen::Vector2d step = -n.ldlt().solve(j.transpose() * (p - x));
+    uv = (uv + step).cwiseMax(0.0).cwiseMin(1.0);
+    if (step.norm() < 1e-10) break;
+  }
+  return uv;
 }
 
 }  // namespace valvesim::preprocess

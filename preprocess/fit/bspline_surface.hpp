@@ -33,6 +33,10 @@ class BSplineSurface {
   void derivatives(double u, double v, Eigen::Vector3d& s, Eigen::Vector3d& su,
                    Eigen::Vector3d& sv) const;
 
+  /// Parameters of the point of the surface closest to x, by Gauss-Newton from `start`
+  /// (kept in [0, 1]^2; a local search: start near the answer).
+  Eigen::Vector2d closest(const Eigen::Vector3d& x, Eigen::Vector2d start) const;
+
   /// The nonzero basis functions at u: first index and p + 1 values (and their
   /// derivatives when `ders` is given).
   static int basis(const std::vector<double>& knots, int degree, int count, double t,

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numbers>
 
 #include "common/core/error.hpp"
@@ -148,6 +149,7 @@ struct Unknowns {
 struct Boundary {
   std::vector<std::pair<double, Eigen::Vector3d>> attachment;  // (u, point)
   std::vector<std::pair<double, Eigen::Vector2d>> free_edge;   // (u, top-view point)
+  std::vector<std::pair<double, double>> free_edge_height;     // (u, z), from the points
   Eigen::Vector3d c1, c2;
 };
 
@@ -225,6 +227,15 @@ void fit_control_points(BSplineSurface& s, const Eigen::Matrix3Xd& points,
       add_row(ata_xy, atb_xy, w, target);
     }
   }
+  // z gets the free edge's height where the points end (the closed free edge rises nearly
+  // vertically along the coaptation surface, where nothing else holds the patch's edge).
+  if (!boundary.free_edge_height.empty()) {
+    const double w = 0.2 * n / static_cast<double>(boundary.free_edge_height.size());
+    for (const auto& [u, z] : boundary.free_edge_height) {
+      basis_row(u, 1.0);
+      add_row(ata, atb, w, Eigen::RowVector3d(0.0, 0.0, z));
+    }
+  }
   ata.diagonal().array() += 1e-10 * (ata.diagonal().maxCoeff() + 1.0);
   ata_xy.diagonal().array() += 1e-10 * (ata_xy.diagonal().maxCoeff() + 1.0);
   const Eigen::MatrixXd solution_z = ata.ldlt().solve(atb);
@@ -237,20 +248,41 @@ void fit_control_points(BSplineSurface& s, const Eigen::Matrix3Xd& points,
   }
 }
 
-// Closest point on the patch (Gauss-Newton from the current parameters).
-Eigen::Vector2d project(const BSplineSurface& s, const Eigen::Vector3d& x, Eigen::Vector2d uv) {
-  for (int it = 0; it < 8; ++it) {
-    Eigen::Vector3d p, su, sv;
-    s.derivatives(uv.x(), uv.y(), p, su, sv);
-    Eigen::Matrix<double, 3, 2> j;
-    j << su, sv;
-    Eigen::Matrix2d n = j.transpose() * j;
-    n.diagonal().array() += 1e-9 * (n.trace() + 1e-12);
-    const Eigen::Vector2d step = -n.ldlt().solve(j.transpose() * (p - x));
-    uv = (uv + step).cwiseMax(0.0).cwiseMin(1.0);
-    if (step.norm() < 1e-10) break;
+// Where the points end along the free edge: for u = 1/40 .. 39/40, the mean height of the
+// two highest points with |u_k - u| < 0.025 among those of v_k > 0.8 (the highest alone
+// sits on the noise's upper tail, the mean of three already below the edge). Bands that do
+// not reach the free edge (no point beyond v = 0.95) or hold under half the median band's
+// points (a missing patch: their top is not the edge) get no target.
+std::vector<std::pair<double, double>> free_edge_heights(const Eigen::Matrix3Xd& points,
+                                                         const std::vector<Eigen::Vector2d>& uv) {
+  struct Band {
+    double u;
+    std::vector<double> z;
+    double v_max = 0.0;
+  };
+  std::vector<Band> bands;
+  for (int i = 1; i < 40; ++i) bands.push_back({i / 40.0, {}, 0.0});
+  for (Eigen::Index k = 0; k < points.cols(); ++k) {
+    const auto& q = uv[static_cast<std::size_t>(k)];
+    if (q.y() <= 0.8) continue;
+    for (Band& b : bands) {
+      if (std::abs(q.x() - b.u) < 0.025) {
+        b.z.push_back(points(2, k));
+        b.v_max = std::max(b.v_max, q.y());
+      }
+    }
   }
-  return uv;
+  std::vector<std::size_t> counts;
+  for (const Band& b : bands) counts.push_back(b.z.size());
+  std::nth_element(counts.begin(), counts.begin() + counts.size() / 2, counts.end());
+  const std::size_t median = counts[counts.size() / 2];
+  std::vector<std::pair<double, double>> out;
+  for (Band& b : bands) {
+    if (b.z.size() < 3 || 2 * b.z.size() < median || b.v_max < 0.95) continue;
+    std::partial_sort(b.z.begin(), b.z.begin() + 2, b.z.end(), std::greater<>());
+    out.emplace_back(b.u, 0.5 * (b.z[0] + b.z[1]));
+  }
+  return out;
 }
 
 }  // namespace
@@ -297,17 +329,18 @@ LeafletSurfaceFit fit_leaflet_surface(const std::string& leaflet, const Eigen::M
   for (int i = 1; i < 40; ++i) {
     const double u = i / 40.0;
     const Eigen::Vector2d f = top.free_edge(u);
-    if ((f - coaptation).norm() < 3.0) continue;
+    if ((f - coaptation).norm() < 1.0) continue;
     // Closed leaflets touch along the line, so their mid-surfaces end half a thickness short
     // of it: move the target that far toward the leaflet's own wall.
     const Eigen::Vector2d inward = (top.attachment(u) - f).normalized();
     boundary.free_edge.emplace_back(u, f + p.free_edge_inset * inward);
   }
   for (int round = 0; round < p.iterations; ++round) {
+    if (round > 0) boundary.free_edge_height = free_edge_heights(points, uv);
     fit_control_points(fit.surface, points, uv, p.smoothing, boundary);
     for (Eigen::Index k = 0; k < points.cols(); ++k) {
       uv[static_cast<std::size_t>(k)] =
-          project(fit.surface, points.col(k), uv[static_cast<std::size_t>(k)]);
+          fit.surface.closest(points.col(k), uv[static_cast<std::size_t>(k)]);
     }
   }
   double sum = 0.0;

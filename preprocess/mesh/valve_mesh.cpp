@@ -2,6 +2,7 @@
 // the watertight lumen (see valve_mesh.hpp).
 #include "preprocess/mesh/valve_mesh.hpp"
 
+#include <fmt/format.h>
 #include <gmsh.h>
 
 #include <fcntl.h>
@@ -17,6 +18,7 @@
 #include <map>
 #include <mutex>
 #include <numbers>
+#include <optional>
 #include <set>
 #include <unordered_map>
 
@@ -257,33 +259,44 @@ double raphe_parameter(const ValveFrame& frame, const LeafletSurfaceFit& fit) {
   return best_u;
 }
 
-/// Smallest scaled Jacobian over the corners of the quadrangles on surface `tag`, each
-/// measured in its own mean plane (what the extruded hexahedra inherit).
-double quad_scaled_jacobian(int tag) {
-  std::vector<std::size_t> qtags, qnodes;
-  gmsh::model::mesh::getElementsByType(kGmshQuad, qtags, qnodes, tag);
-  double worst = qtags.empty() ? -1.0 : 1.0;
-  for (std::size_t q = 0; q < qtags.size(); ++q) {
-    Vec3 x[4];
-    for (int k = 0; k < 4; ++k) {
-      std::vector<double> c, pc;
-      gmsh::model::mesh::getNode(qnodes[4 * q + k], c, pc);
-      x[k] = Vec3(c[0], c[1], c[2]);
-    }
-    const Vec3 n = (x[2] - x[0]).cross(x[3] - x[1]).normalized();
-    for (int k = 0; k < 4; ++k) {
-      const Vec3 a = x[(k + 1) % 4] - x[k], b = x[(k + 3) % 4] - x[k];
-      worst = std::min(worst, a.cross(b).dot(n) / (a.norm() * b.norm()));
-    }
+struct LeafletMesh {
+  mesh::VolumeMesh mesh;  ///< this leaflet alone, with its sets
+  LeafletMeshInfo info;
+  Vec3 worst_at = Vec3::Zero();       ///< centre of the worst hexahedron
+  Eigen::Vector2d worst_uv = {0, 0};  ///< its mid-surface parameters
+};
+
+/// Appends one leaflet's mesh to `out`: node and cell ids shifted, sets of the same name
+/// joined.
+void append_leaflet(mesh::VolumeMesh& out, const mesh::VolumeMesh& m) {
+  const auto base = static_cast<std::int32_t>(out.num_nodes());
+  const auto cell_base = static_cast<std::int32_t>(out.num_cells());
+  out.points.conservativeResize(3, out.points.cols() + m.points.cols());
+  out.points.rightCols(m.points.cols()) = m.points;
+  for (auto h : m.hexes) {
+    for (auto& v : h) v += base;
+    out.hexes.push_back(h);
   }
-  return worst;
+  for (const auto& [name, set] : m.node_sets) {
+    auto& to = out.node_sets[name];
+    for (auto i : set) to.push_back(base + i);
+  }
+  for (const auto& [name, set] : m.cell_sets) {
+    auto& to = out.cell_sets[name];
+    for (auto c : set) to.push_back(cell_base + c);
+  }
+  for (const auto& [name, set] : m.face_sets) {
+    auto& to = out.face_sets[name];
+    for (auto f : set) to.push_back({cell_base + f.cell, f.face});
+  }
+  out.fibres.insert(out.fibres.end(), m.fibres.begin(), m.fibres.end());
 }
 
-/// Meshes one leaflet surface (already meshed by gmsh as entity `tag`) into hexahedra
-/// appended to `out`.
-LeafletMeshInfo extrude_leaflet(const ValveFrame& frame, const Eigen::Matrix3d& rotation,
-                                const LeafletSurfaceFit& fit, int tag, double thickness,
-                                const ValveMeshParameters& p, mesh::VolumeMesh& out) {
+LeafletMesh extrude_leaflet(const ValveFrame& frame, const Eigen::Matrix3d& rotation,
+                            const LeafletSurfaceFit& fit, int tag, double thickness, bool smooth) {
+  LeafletMesh result;
+  mesh::VolumeMesh& out = result.mesh;
+
   const std::string& L = fit.leaflet;
   std::vector<std::size_t> qtags, qnodes;
   gmsh::model::mesh::getElementsByType(kGmshQuad, qtags, qnodes, tag);
@@ -320,6 +333,42 @@ LeafletMeshInfo extrude_leaflet(const ValveFrame& frame, const Eigen::Matrix3d& 
   gmsh::model::getParametrization(2, tag, flat, uv);
   auto u_of = [&](Eigen::Index i) { return std::clamp(uv[2 * i], 0.0, 1.0); };
   auto v_of = [&](Eigen::Index i) { return std::clamp(uv[2 * i + 1], 0.0, 1.0); };
+
+  if (smooth) {
+    // Laplacian smoothing on the surface itself: each interior node to the mean of its
+    // neighbours, put back on the patch (closest point from its own parameters); boundary
+    // nodes stay. gmsh smooths in the parameter plane, which the collapsed commissure
+    // columns distort (fans of slivers at the tips); this smooths where the elements are.
+    std::vector<std::set<std::int32_t>> neighbours(static_cast<std::size_t>(n));
+    std::map<std::pair<std::int32_t, std::int32_t>, int> uses;
+    for (std::size_t q = 0; q < qtags.size(); ++q) {
+      for (int k = 0; k < 4; ++k) {
+        const std::int32_t a = local.at(qnodes[4 * q + k]),
+                           b = local.at(qnodes[4 * q + (k + 1) % 4]);
+        neighbours[static_cast<std::size_t>(a)].insert(b);
+        neighbours[static_cast<std::size_t>(b)].insert(a);
+        ++uses[{std::min(a, b), std::max(a, b)}];
+      }
+    }
+    std::vector<char> fixed(static_cast<std::size_t>(n), 0);
+    for (const auto& [e, count] : uses) {
+      if (count == 1)
+        fixed[static_cast<std::size_t>(e.first)] = fixed[static_cast<std::size_t>(e.second)] = 1;
+    }
+    for (int sweep = 0; sweep < 10; ++sweep) {
+      for (Eigen::Index i = 0; i < n; ++i) {
+        if (fixed[static_cast<std::size_t>(i)]) continue;
+        Vec3 mean = Vec3::Zero();
+        for (auto j : neighbours[static_cast<std::size_t>(i)]) mean += x.col(j);
+        mean /= static_cast<double>(neighbours[static_cast<std::size_t>(i)].size());
+        const Eigen::Vector2d q =
+            fit.surface.closest(frame.to_frame(mean), Eigen::Vector2d(uv[2 * i], uv[2 * i + 1]));
+        uv[2 * i] = q.x();
+        uv[2 * i + 1] = q.y();
+        x.col(i) = frame.from_frame(fit.surface.point(q.x(), q.y()));
+      }
+    }
+  }
 
   // Quads oriented along the patch normal S_u x S_v.
   std::vector<std::array<std::int32_t, 4>> quads(qtags.size());
@@ -380,17 +429,34 @@ LeafletMeshInfo extrude_leaflet(const ValveFrame& frame, const Eigen::Matrix3d& 
     info.midsurface_area +=
         0.5 * (x.col(q[2]) - x.col(q[0])).cross(x.col(q[3]) - x.col(q[1])).norm();
   }
-  if (!(info.quality.min_scaled_jacobian >= p.min_scaled_jacobian)) {
-    throw Error("leaflet " + L + " has a hexahedron of scaled Jacobian " +
-                    std::to_string(info.quality.min_scaled_jacobian) + " (below " +
-                    std::to_string(p.min_scaled_jacobian) + ")",
-                {},
-                "make mesh.leaflet_element_size in patient.yaml smaller (or larger than the "
-                "thickness if it is far below it), or check the leaflet fit in "
-                "geometry/leaflets.vtp for folds");
+  // The worst hexahedron, for the caller's message.
+  {
+    double worst = std::numeric_limits<double>::infinity();
+    std::size_t worst_cell = 0;
+    for (std::size_t c = 0; c < m.num_cells(); ++c) {
+      mesh::VolumeMesh one;
+      one.points = mesh::cell_coordinates(m, c);
+      one.hexes = {{0, 1, 2, 3, 4, 5, 6, 7}};
+      const double q = mesh::min_scaled_jacobian(one);
+      if (q < worst) {
+        worst = q;
+        worst_cell = c;
+      }
+    }
+    result.worst_at = mesh::hex_centroid(mesh::cell_coordinates(m, worst_cell));
+    for (int k = 0; k < 4; ++k) {
+      result.worst_uv +=
+          0.25 * Eigen::Vector2d(u_of(quads[worst_cell][k]), v_of(quads[worst_cell][k]));
+    }
   }
+  // The mean edge length of the quadrangles (the raphe set's half-width is half of it).
+  double edge_sum = 0.0;
+  for (const auto& q : quads) {
+    for (int k = 0; k < 4; ++k) edge_sum += (x.col(q[(k + 1) % 4]) - x.col(q[k])).norm();
+  }
+  const double mean_edge = edge_sum / (4.0 * static_cast<double>(quads.size()));
 
-  // Sets (node ids shifted by the leaflets already in `out`).
+  // Sets.
   const auto base = static_cast<std::int32_t>(out.num_nodes());
   const auto cell_base = static_cast<std::int32_t>(out.num_cells());
   const double tip_tol = 1e-6 * (1.0 + x.cwiseAbs().maxCoeff());
@@ -412,7 +478,7 @@ LeafletMeshInfo extrude_leaflet(const ValveFrame& frame, const Eigen::Matrix3d& 
     if (!raphe_line.empty()) {
       double d = std::numeric_limits<double>::infinity();
       for (const Vec3& r : raphe_line) d = std::min(d, (x.col(i) - r).norm());
-      if (d <= 0.5 * p.leaflet_element_size) raphe.push_back(id);
+      if (d <= 0.5 * mean_edge) raphe.push_back(id);
     }
   }
   auto both_faces = [&](const std::vector<std::int32_t>& mid) {
@@ -505,15 +571,11 @@ LeafletMeshInfo extrude_leaflet(const ValveFrame& frame, const Eigen::Matrix3d& 
     }
     out.fibres.push_back(f.normalized());
   }
-  // Append.
-  const Eigen::Index old = out.points.cols();
-  out.points.conservativeResize(3, old + m.points.cols());
-  out.points.rightCols(m.points.cols()) = m.points;
-  for (auto h : m.hexes) {
-    for (auto& v : h) v += base;
-    out.hexes.push_back(h);
-  }
-  return info;
+  // Into the result (empty so far: ids unchanged).
+  out.points = m.points;
+  out.hexes = m.hexes;
+  result.info = info;
+  return result;
 }
 
 /// The lumen's triangulation: the tube structured in (theta, z) on the fitted r(theta, z)
@@ -658,49 +720,82 @@ ValveMeshes mesh_valve(const ValveFrame& frame, const std::vector<LeafletSurface
   // Leaflets: each in its own model, all-quad mid-surfaces. Triangles of twice the size,
   // recombined (Blossom) and every element split into quadrangles (all-quad by construction;
   // the split halves the edge length), smoothed. Blossom's own full-quad mode left
-  // triangles near the degenerate commissure edges. The surface mesher is chosen per
-  // leaflet: the first of MeshAdapt, Frontal-Delaunay, Delaunay whose quadrangles all have
-  // a scaled Jacobian of 0.3 or more, else the best of them (8 segfaults in gmsh 4.8).
+  // triangles near the degenerate commissure edges. The surface mesher and size are chosen
+  // per leaflet: the first of MeshAdapt, Frontal-Delaunay, Delaunay at the element size, then
+  // at 0.9 and 1.1 times it, whose hexahedra all have a scaled Jacobian of 0.3 or more, else
+  // the best of them (Mesh.Algorithm 8 segfaults in gmsh 4.8).
   for (std::size_t k = 0; k < leaflets.size(); ++k) {
     const std::string& L = leaflets[k].leaflet;
     with_gmsh("meshing leaflet " + L, "change mesh.leaflet_element_size in patient.yaml", [&] {
-      auto mesh_with = [&](int algorithm) {
+      auto mesh_with = [&](int algorithm, double size, int smoothing) {
         gmsh::model::add("leaflet");
         const int tag = add_leaflet_surface(frame, leaflets[k].surface);
         occ::synchronize();
-        gmsh::option::setNumber("Mesh.MeshSizeMin", 2.0 * p.leaflet_element_size);
-        gmsh::option::setNumber("Mesh.MeshSizeMax", 2.0 * p.leaflet_element_size);
+        gmsh::option::setNumber("Mesh.MeshSizeMin", 2.0 * size);
+        gmsh::option::setNumber("Mesh.MeshSizeMax", 2.0 * size);
         gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
         gmsh::option::setNumber("Mesh.Algorithm", algorithm);
         gmsh::option::setNumber("Mesh.RecombineAll", 1);
         gmsh::option::setNumber("Mesh.RecombinationAlgorithm", 1);  // Blossom
         gmsh::option::setNumber("Mesh.SubdivisionAlgorithm", 1);    // all quadrangles
-        gmsh::option::setNumber("Mesh.Smoothing", 30);
+        gmsh::option::setNumber("Mesh.Smoothing", smoothing);
         gmsh::model::mesh::generate(2);
         return tag;
       };
-      const int algorithms[] = {1, 6, 5};
-      int best = algorithms[0];
-      double best_quality = -std::numeric_limits<double>::infinity();
-      int tag = -1;
-      for (int a : algorithms) {
-        tag = mesh_with(a);
-        const double q = quad_scaled_jacobian(tag);
-        log::debug(
-            "preprocess: leaflet-{}: gmsh algorithm {}: quadrangle scaled Jacobian >= {:.3f}", L, a,
-            q);
-        if (q > best_quality) {
-          best_quality = q;
-          best = a;
-        }
-        if (q >= 0.3) break;
-        gmsh::model::remove();
-        tag = -1;
+      // Tries: each mesher at the element size, then at 0.9 and 1.1 times it; each is
+      // extruded and judged by its hexahedra.
+      struct Try {
+        int algorithm;
+        double size;
+        int smoothing;
+      };
+      std::vector<Try> tries;
+      for (double f : {1.0, 0.9, 1.1}) {
+        for (int a : {1, 6, 5}) tries.push_back({a, f * p.leaflet_element_size, 30});
       }
-      if (tag < 0) tag = mesh_with(best);
-      out.leaflet_info.push_back(
-          extrude_leaflet(frame, rotation, leaflets[k], tag, p.thickness[k], p, out.leaflets));
-      gmsh::model::remove();
+      std::optional<LeafletMesh> best;
+      std::string last_error;
+      for (const auto& t : tries) {
+        const int tag = mesh_with(t.algorithm, t.size, t.smoothing);
+        for (bool smooth : {true, false}) try {
+            LeafletMesh trial =
+                extrude_leaflet(frame, rotation, leaflets[k], tag, p.thickness[k], smooth);
+            log::debug(
+                "preprocess: leaflet-{}: gmsh algorithm {}, size {:.2f} mm{}: hexahedra scaled "
+                "Jacobian >= {:.3f}",
+                L, t.algorithm, t.size, smooth ? ", smoothed on the patch" : "",
+                trial.info.quality.min_scaled_jacobian);
+            if (!best ||
+                trial.info.quality.min_scaled_jacobian > best->info.quality.min_scaled_jacobian) {
+              best = std::move(trial);
+            }
+          } catch (const Error& e) {
+            last_error = e.problem();
+            log::debug("preprocess: leaflet-{}: gmsh algorithm {}, size {:.2f} mm: {}", L,
+                       t.algorithm, t.size, e.problem());
+          }
+        gmsh::model::remove();
+        if (best && best->info.quality.min_scaled_jacobian >= 0.3) break;
+      }
+      if (!best) {
+        throw Error(
+            "no quadrangle mesh of leaflet " + L + " could be extruded (" + last_error + ")", {},
+            "check the leaflet fit in geometry/leaflets.vtp");
+      }
+      if (!(best->info.quality.min_scaled_jacobian >= p.min_scaled_jacobian)) {
+        throw Error("leaflet " + L + " has a hexahedron of scaled Jacobian " +
+                        fmt::format("{:.3f} (below {:.2f}) at ({:.2f}, {:.2f}, {:.2f}) mm, "
+                                    "patch (u, v) = ({:.3f}, {:.3f})",
+                                    best->info.quality.min_scaled_jacobian, p.min_scaled_jacobian,
+                                    best->worst_at.x(), best->worst_at.y(), best->worst_at.z(),
+                                    best->worst_uv.x(), best->worst_uv.y()),
+                    {},
+                    "make mesh.leaflet_element_size in patient.yaml smaller (or larger than the "
+                    "thickness if it is far below it), or check the leaflet fit in "
+                    "geometry/leaflets.vtp for folds");
+      }
+      append_leaflet(out.leaflets, best->mesh);
+      out.leaflet_info.push_back(best->info);
     });
   }
   for (auto& [name, set] : out.leaflets.node_sets) {

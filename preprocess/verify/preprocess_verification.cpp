@@ -292,7 +292,7 @@ void add_surface_records(std::vector<VerificationRecord>& out, const std::string
 std::vector<std::string> preprocess_verification_cases() {
   return {"landmarks-tav", "landmarks-bav", "landmarks-bhv", "landmarks-poses", "root-tav",
           "root-bav",      "root-bhv",      "surfaces-tav",  "surfaces-bav",    "surfaces-bhv",
-          "meshes-tav",    "meshes-bav",    "meshes-bhv"};
+          "meshes-tav",    "meshes-bav",    "meshes-bhv",    "surfaces-poses"};
 }
 
 std::vector<VerificationRecord> run_preprocess_verification(const VerifyOptions& options) {
@@ -346,6 +346,27 @@ std::vector<VerificationRecord> run_preprocess_verification(const VerifyOptions&
       return out;
     });
   }
+  cases.emplace_back("surfaces-poses", [dir] {
+    // The leaflet and root fits of the same five more poses per type: the worst of each.
+    std::vector<VerificationRecord> out;
+    for (const char* type : {"tav", "bav", "bhv"}) {
+      SurfaceErrors worst;
+      worst.root_rms = 0.0;
+      for (long seed = 2; seed <= 6; ++seed) {
+        const SurfaceErrors e = measure(dir / (std::string(type) + ".yaml"), seed).surfaces;
+        worst.rms = std::max(worst.rms, e.rms);
+        worst.hausdorff = std::max(worst.hausdorff, e.hausdorff);
+        worst.area = std::max(worst.area, e.area);
+        worst.residual = std::max(worst.residual, e.residual);
+        worst.root_rms = std::max(worst.root_rms, e.root_rms);
+      }
+      const std::string what = std::string(type) + ", worst of 5 poses: ";
+      add_surface_records(out, "surfaces-poses", what, worst);
+      out.push_back(at_most("surfaces-poses", what + "root lumen fit vs truth, RMS [mm]",
+                            worst.root_rms, 0.15, "issue 6: root lumen vs truth RMS <= 0.15 mm"));
+    }
+    return out;
+  });
   cases.emplace_back("landmarks-poses", [dir] {
     // Five more random poses (and noise draws) per valve type: the worst of each measure.
     std::vector<VerificationRecord> out;
