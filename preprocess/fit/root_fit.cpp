@@ -22,6 +22,41 @@ void uniform_cubic(double s, double b[4]) {
   b[3] = s * s * s / 6.0;
 }
 
+// The height range the root's points cover densely: 0.5 mm slices, from the lowest to the
+// highest slice holding at least a quarter of the median slice's points (a few stray points
+// beyond the cloud's ends would otherwise stretch the range, leaving the fit's clamped
+// ends on almost no data); the points within it.
+Eigen::Matrix3Xd within_height_range(const Eigen::Matrix3Xd& points, double& z_min, double& z_max) {
+  if (points.cols() == 0) {
+    z_min = z_max = 0.0;
+    return points;
+  }
+  const double lo = points.row(2).minCoeff(), hi = points.row(2).maxCoeff();
+  constexpr double kSlice = 0.5;
+  const int n = std::max(1, static_cast<int>(std::ceil((hi - lo) / kSlice)));
+  std::vector<int> count(static_cast<std::size_t>(n), 0);
+  for (Eigen::Index k = 0; k < points.cols(); ++k) {
+    ++count[static_cast<std::size_t>(
+        std::min(n - 1, static_cast<int>((points(2, k) - lo) / kSlice)))];
+  }
+  std::vector<int> sorted = count;
+  std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+  const int threshold = std::max(1, sorted[static_cast<std::size_t>(n / 2)] / 4);
+  int first = 0, last = n - 1;
+  while (first < n - 1 && count[static_cast<std::size_t>(first)] < threshold) ++first;
+  while (last > first && count[static_cast<std::size_t>(last)] < threshold) --last;
+  z_min = first == 0 ? lo : lo + kSlice * first;
+  z_max = last == n - 1 ? hi : lo + kSlice * (last + 1);
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index k = 0; k < points.cols(); ++k) {
+    if (points(2, k) >= z_min && points(2, k) <= z_max) keep.push_back(k);
+  }
+  Eigen::Matrix3Xd out(3, static_cast<Eigen::Index>(keep.size()));
+  for (std::size_t i = 0; i < keep.size(); ++i)
+    out.col(static_cast<Eigen::Index>(i)) = points.col(keep[i]);
+  return out;
+}
+
 }  // namespace
 
 void RootSurfaceFit::basis(double theta, double z, int& i0, int& j0, double bu[4],
@@ -42,16 +77,16 @@ void RootSurfaceFit::basis(double theta, double z, int& i0, int& j0, double bu[4
   for (int a = 0; a < 4; ++a) bv[a] = values[static_cast<std::size_t>(a)];
 }
 
-RootSurfaceFit::RootSurfaceFit(const Eigen::Matrix3Xd& points, const RootFitParameters& p) : p_(p) {
+RootSurfaceFit::RootSurfaceFit(const Eigen::Matrix3Xd& all_points, const RootFitParameters& p)
+    : p_(p) {
+  const Eigen::Matrix3Xd points = within_height_range(all_points, z_min_, z_max_);
   const int nt = p.control_theta, nz = p.control_z;
-  if (points.cols() < 4 * nt * nz / 3) {
+  if (all_points.cols() < 4 * nt * nz / 3 || points.cols() < 4 * nt * nz / 3) {
     ErrorContext where;
     where.field = "root";
     throw Error("has " + std::to_string(points.cols()) + " points, too few for the lumen fit",
                 where, "give the root lumen's points (thousands at 0.5 mm spacing)");
   }
-  z_min_ = points.row(2).minCoeff();
-  z_max_ = points.row(2).maxCoeff();
   if (!(z_max_ - z_min_ > 5.0)) {
     ErrorContext where;
     where.field = "root";

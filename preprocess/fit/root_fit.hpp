@@ -4,8 +4,10 @@
 //
 // About the valve axis the lumen is star-shaped (every ray from the axis meets it once), so
 // it is the radius function r(theta, z): a cubic tensor-product B-spline, periodic in theta
-// (uniform knots, `control_theta` coefficients around) and clamped in z over the points'
-// height range (`control_z` coefficients), fitted by regularised least squares
+// (uniform knots, `control_theta` coefficients around) and clamped in z over the height
+// range the points cover densely (0.5 mm slices with at least a quarter of the median
+// slice's points; points beyond are left out) (`control_z` coefficients), fitted by
+// regularised least squares
 //     sum_k (r(theta_k, z_k) - r_k)^2 + lambda N sum |second differences of the coefficients|^2,
 // the second differences around, along, and scaled to the coefficients' spacing. Surface
 // point: (r cos theta, r sin theta, z).

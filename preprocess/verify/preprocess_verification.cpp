@@ -38,7 +38,8 @@ struct SurfaceErrors {
   double area = 0.0;       ///< worst leaflet: relative area error
   double residual = 0.0;   ///< worst leaflet: RMS distance of the points to the fit
   std::string worst_leaflet;
-  double root_rms = 0.0, root_max = 0.0;  ///< the lumen fit against the truth
+  double root_rms = 0.0, root_max = 0.0;          ///< the lumen fit against the truth
+  double root_max_theta = 0.0, root_max_z = 0.0;  ///< where root_max is (frame, deg / mm)
 };
 
 struct LandmarkErrors {
@@ -230,13 +231,19 @@ Measured measure(const std::filesystem::path& spec_file, long seed, bool make_me
         const double z = root.z_min() + 1.0 + (root.z_max() - root.z_min() - 2.0) * j / 60.0;
         const double d = to_truth(f.from_frame(root.point(2 * std::numbers::pi * i / 180, z)));
         sum += d * d;
-        se.root_max = std::max(se.root_max, d);
+        if (d > se.root_max) {
+          se.root_max = d;
+          se.root_max_theta = 360.0 * i / 180;
+          se.root_max_z = z;
+        }
         ++n;
       }
     }
     se.root_rms = std::sqrt(sum / n);
-    log::info("verify preprocess: root: fit vs truth RMS {:.3f} mm, max {:.3f} mm", se.root_rms,
-              se.root_max);
+    log::info(
+        "verify preprocess: root: fit vs truth RMS {:.3f} mm, max {:.3f} mm (at {:.0f} deg, z "
+        "{:.1f} mm in the frame; fit z {:.1f} to {:.1f} mm)",
+        se.root_rms, se.root_max, se.root_max_theta, se.root_max_z, root.z_min(), root.z_max());
   }
 
   LandmarkErrors& e = measured.landmarks;
