@@ -27,9 +27,9 @@ demo=build/release/demo-patient
 rm -rf "$demo"
 cp -r data/patients/synthetic-tav "$demo"
 build/release/pipeline/valvesim preprocess "$demo" || status=$?
-echo "quickstart: the demo patient's cleaned cloud, valve frame, landmarks and fitted leaflet and"
-echo "            root surfaces are in $root/$demo/geometry; open $root/$demo/view.pvd and"
-echo "            $root/$demo/geometry/*.vtp in ParaView"
+echo "quickstart: the demo patient's cleaned cloud, valve frame, landmarks, fitted surfaces,"
+echo "            STEP file and leaflet / lumen meshes are in $root/$demo/geometry; open"
+echo "            $root/$demo/geometry/valve.pvd (and the truth: $root/$demo/view.pvd) in ParaView"
 if [ "$status" -ne 0 ]; then
   echo "quickstart: the verification suite or the demo patient failed (exit status $status)" >&2
 fi
