@@ -86,6 +86,20 @@ void AtomicFile::commit() {
   committed_ = true;
 }
 
+void AtomicFile::commit_from(const std::filesystem::path& written) {
+  std::error_code ec;
+  if (!std::filesystem::exists(written, ec)) {
+    throw Error("the writer produced no file", file_context(target_), kSpaceFix);
+  }
+  std::filesystem::rename(written, temp_, ec);
+  if (ec) {
+    std::filesystem::remove(written, ec);
+    throw Error("cannot move the written file into place: " + ec.message(), file_context(target_),
+                kSpaceFix);
+  }
+  commit();
+}
+
 void AtomicFile::discard() noexcept {
   if (temp_.empty()) return;
   std::error_code ec;

@@ -40,6 +40,12 @@ class AtomicFile {
   ///         the temporary file is then still removed by the destructor.
   void commit();
 
+  /// For writers that choose the format by the file name's extension (gmsh): the file they
+  /// wrote at `written` (in the target's folder, e.g. temp_path() + ".msh") becomes the
+  /// target. `written` is removed when it is missing or cannot be renamed.
+  /// @throws valvesim::Error naming the target.
+  void commit_from(const std::filesystem::path& written);
+
   /// Removes the temporary file now (also done by the destructor if not committed).
   void discard() noexcept;
 

@@ -156,18 +156,7 @@ void write_gmsh_mesh(const std::string& path, const VolumeMesh& mesh) {
                   "check that the folder is writable and the disk has space");
     }
   }
-  std::error_code ec;
-  if (!std::filesystem::exists(temp, ec)) {
-    throw Error("gmsh wrote no file", file_context(path),
-                "check that the folder is writable and the disk has space");
-  }
-  std::filesystem::rename(temp, out.temp_path(), ec);
-  if (ec) {
-    std::filesystem::remove(temp, ec);
-    throw Error("cannot move the written mesh into place: " + ec.message(), file_context(path),
-                "check that the folder is writable");
-  }
-  out.commit();
+  out.commit_from(temp);
 }
 
 }  // namespace valvesim::mesh

@@ -878,14 +878,7 @@ void write_valve_step(const std::filesystem::path& path, const ValveFrame& frame
       throw Error(e.problem(), file_context(path), e.fix());
     }
   }
-  std::error_code ec;
-  std::filesystem::rename(temp, file.temp_path(), ec);
-  if (ec) {
-    std::filesystem::remove(temp, ec);
-    throw Error("gmsh wrote no STEP file: " + ec.message(), file_context(path),
-                "check that the folder is writable and the disk has space");
-  }
-  file.commit();
+  file.commit_from(temp);
 }
 
 }  // namespace valvesim::preprocess
