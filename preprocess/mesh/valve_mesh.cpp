@@ -727,7 +727,7 @@ ValveMeshes mesh_valve(const ValveFrame& frame, const std::vector<LeafletSurface
   for (std::size_t k = 0; k < leaflets.size(); ++k) {
     const std::string& L = leaflets[k].leaflet;
     with_gmsh("meshing leaflet " + L, "change mesh.leaflet_element_size in patient.yaml", [&] {
-      auto mesh_with = [&](int algorithm, double size, int smoothing) {
+      auto mesh_with = [&](int algorithm, double size) {
         gmsh::model::add("leaflet");
         const int tag = add_leaflet_surface(frame, leaflets[k].surface);
         occ::synchronize();
@@ -738,7 +738,7 @@ ValveMeshes mesh_valve(const ValveFrame& frame, const std::vector<LeafletSurface
         gmsh::option::setNumber("Mesh.RecombineAll", 1);
         gmsh::option::setNumber("Mesh.RecombinationAlgorithm", 1);  // Blossom
         gmsh::option::setNumber("Mesh.SubdivisionAlgorithm", 1);    // all quadrangles
-        gmsh::option::setNumber("Mesh.Smoothing", smoothing);
+        gmsh::option::setNumber("Mesh.Smoothing", 30);
         gmsh::model::mesh::generate(2);
         return tag;
       };
@@ -747,17 +747,17 @@ ValveMeshes mesh_valve(const ValveFrame& frame, const std::vector<LeafletSurface
       struct Try {
         int algorithm;
         double size;
-        int smoothing;
       };
       std::vector<Try> tries;
       for (double f : {1.0, 0.9, 1.1}) {
-        for (int a : {1, 6, 5}) tries.push_back({a, f * p.leaflet_element_size, 30});
+        for (int a : {1, 6, 5}) tries.push_back({a, f * p.leaflet_element_size});
       }
       std::optional<LeafletMesh> best;
       std::string last_error;
       for (const auto& t : tries) {
-        const int tag = mesh_with(t.algorithm, t.size, t.smoothing);
-        for (bool smooth : {true, false}) try {
+        const int tag = mesh_with(t.algorithm, t.size);
+        for (bool smooth : {true, false}) {
+          try {
             LeafletMesh trial =
                 extrude_leaflet(frame, rotation, leaflets[k], tag, p.thickness[k], smooth);
             log::debug(
@@ -774,6 +774,7 @@ ValveMeshes mesh_valve(const ValveFrame& frame, const std::vector<LeafletSurface
             log::debug("preprocess: leaflet-{}: gmsh algorithm {}, size {:.2f} mm: {}", L,
                        t.algorithm, t.size, e.problem());
           }
+        }
         gmsh::model::remove();
         if (best && best->info.quality.min_scaled_jacobian >= 0.3) break;
       }
