@@ -58,6 +58,10 @@ config::Schema make_schema() {
 
 }  // namespace
 
+double default_leaflet_thickness(const std::string& valve_type) {
+  return valve_type == "bhv" ? 0.39 : 0.41;  // reference/valve-data.md 1
+}
+
 const config::Schema& patient_schema() {
   static const config::Schema schema = make_schema();
   return schema;
@@ -130,7 +134,7 @@ PatientFile read_patient_file(const std::filesystem::path& folder) {
   }
   {
     const config::Node m = root.section("mesh");
-    const double default_thickness = out.valve_type == "bhv" ? 0.39 : 0.41;  // valve-data.md 1
+    const double default_thickness = default_leaflet_thickness(out.valve_type);
     if (m.has("leaflet_thickness") && m.has("leaflet_thicknesses")) {
       throw Error("both mesh.leaflet_thickness and mesh.leaflet_thicknesses are given",
                   m.where("leaflet_thicknesses"), "keep one of them");

@@ -60,6 +60,10 @@ struct PatientFile {
 
 const config::Schema& patient_schema();
 
+/// Leaflet thickness when patient.yaml gives none [mm]: 0.39 for a pericardial
+/// bioprosthesis (bhv), else 0.41 (native; reference/valve-data.md 1).
+double default_leaflet_thickness(const std::string& valve_type);
+
 /// Reads PATIENT_DIR/patient.yaml. Errors name the file, line and key: unknown keys, a
 /// valve type whose leaflet count does not match (tav/bhv 3, bav 2), a structure that is
 /// neither `root` nor `leaflet-<one of the leaflets>`, a label value given twice, a cloud

@@ -187,7 +187,7 @@ PreprocessResult run_preprocess_steps(const PreprocessInput& input,
   mp.thickness = input.mesh.thickness;
   if (mp.thickness.empty()) {
     // Built in memory without patient.yaml: its defaults (reference/valve-data.md 1).
-    mp.thickness.assign(input.leaflets.size(), input.valve_type == "bhv" ? 0.39 : 0.41);
+    mp.thickness.assign(input.leaflets.size(), default_leaflet_thickness(input.valve_type));
   }
   mp.leaflet_element_size = input.mesh.leaflet_element_size;
   mp.root_element_size = input.mesh.root_element_size;

@@ -129,16 +129,22 @@ void check_mesh(const VolumeMesh& mesh, const std::string& source) {
   }
 }
 
+double cell_scaled_jacobian(const VolumeMesh& mesh, std::size_t cell) {
+  const HexCoords x = cell_coordinates(mesh, cell);
+  double worst = std::numeric_limits<double>::infinity();
+  for (const auto& corner : kHexCorners) {
+    const Eigen::Matrix3d jac = hex_jacobian(x, corner[0], corner[1], corner[2]);
+    const double scale = jac.col(0).norm() * jac.col(1).norm() * jac.col(2).norm();
+    worst = std::min(worst, scale > 0.0 ? jac.determinant() / scale : 0.0);
+  }
+  return worst;
+}
+
 double min_scaled_jacobian(const VolumeMesh& mesh) {
   double worst = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t c = 0; c < mesh.num_cells(); ++c) {
-    const HexCoords x = cell_coordinates(mesh, c);
-    for (const auto& corner : kHexCorners) {
-      const Eigen::Matrix3d jac = hex_jacobian(x, corner[0], corner[1], corner[2]);
-      const double scale = jac.col(0).norm() * jac.col(1).norm() * jac.col(2).norm();
-      const double q = scale > 0.0 ? jac.determinant() / scale : 0.0;
-      if (std::isnan(worst) || q < worst) worst = q;
-    }
+    const double q = cell_scaled_jacobian(mesh, c);
+    if (std::isnan(worst) || q < worst) worst = q;
   }
   return worst;
 }

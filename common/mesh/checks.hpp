@@ -22,4 +22,7 @@ void check_mesh(const VolumeMesh& mesh, const std::string& source);
 /// NaN for a mesh without cells. Assumes valid node ids.
 double min_scaled_jacobian(const VolumeMesh& mesh);
 
+/// The same measure for one cell (the minimum over its 8 corners). Assumes a valid id.
+double cell_scaled_jacobian(const VolumeMesh& mesh, std::size_t cell);
+
 }  // namespace valvesim::mesh

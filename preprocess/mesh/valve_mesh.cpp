@@ -411,7 +411,6 @@ LeafletMesh extrude_leaflet(const ValveFrame& frame, const Eigen::Matrix3d& rota
   info.thickness = thickness;
   info.nodes = m.num_nodes();
   info.quality.elements = m.num_cells();
-  info.quality.min_scaled_jacobian = mesh::min_scaled_jacobian(m);
   info.quality.min_angle_deg = 180.0;
   info.quality.max_angle_deg = 0.0;
   for (const auto& q : quads) {
@@ -429,20 +428,18 @@ LeafletMesh extrude_leaflet(const ValveFrame& frame, const Eigen::Matrix3d& rota
     info.midsurface_area +=
         0.5 * (x.col(q[2]) - x.col(q[0])).cross(x.col(q[3]) - x.col(q[1])).norm();
   }
-  // The worst hexahedron, for the caller's message.
+  // The worst hexahedron: the quality figure, and where it is for the caller's message.
   {
     double worst = std::numeric_limits<double>::infinity();
     std::size_t worst_cell = 0;
     for (std::size_t c = 0; c < m.num_cells(); ++c) {
-      mesh::VolumeMesh one;
-      one.points = mesh::cell_coordinates(m, c);
-      one.hexes = {{0, 1, 2, 3, 4, 5, 6, 7}};
-      const double q = mesh::min_scaled_jacobian(one);
+      const double q = mesh::cell_scaled_jacobian(m, c);
       if (q < worst) {
         worst = q;
         worst_cell = c;
       }
     }
+    info.quality.min_scaled_jacobian = worst;
     result.worst_at = mesh::hex_centroid(mesh::cell_coordinates(m, worst_cell));
     for (int k = 0; k < 4; ++k) {
       result.worst_uv +=
