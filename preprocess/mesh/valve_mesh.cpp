@@ -83,9 +83,8 @@ int add_leaflet_surface(const ValveFrame& frame, const BSplineSurface& s) {
 }
 
 struct LumenGeometry {
-  int lateral = -1;                      ///< the tube's face
-  std::vector<int> caps;                 ///< the two flat faces
-  double z_inlet = 0.0, z_outlet = 0.0;  ///< frame heights of the caps
+  int lateral = -1;       ///< the tube's face
+  std::vector<int> caps;  ///< the two flat faces
 };
 
 /// A closed spline through `n` points of the cross-section r(theta, z_fit) placed at height
@@ -158,8 +157,6 @@ LumenGeometry add_lumen(const ValveFrame& frame, const RootSurfaceFit& root,
     occ::remove(drop, false);
   }
   LumenGeometry g;
-  g.z_inlet = z0 - p.inlet_extension;
-  g.z_outlet = z1 + p.outlet_extension;
   for (const auto& e : solid) {
     if (e.first != 3) continue;
     gmsh::vectorpair faces;
