@@ -223,11 +223,12 @@ void apply_user_landmarks(ValveFrame& frame, const std::vector<NamedPoint>& user
     std::vector<NamedPoint>* list = nullptr;
     if (u.name.rfind("commissure-", 0) == 0) list = &frame.commissures;
     if (u.name.rfind("nadir-", 0) == 0) list = &frame.nadirs;
+    if (u.name.rfind("fused-commissure-", 0) == 0) list = &frame.fused_commissures;
     if (list == nullptr) {
       throw Error("user landmark '" + u.name + "' is neither a commissure nor a nadir",
                   file_context(source, "label", u.name),
-                  "name user landmarks commissure-<A>-<B> or nadir-<leaflet> (the annulus and "
-                  "STJ are measured from the root)");
+                  "name user landmarks commissure-<A>-<B>, nadir-<leaflet> or "
+                  "fused-commissure-<leaflet> (the annulus and STJ are measured from the root)");
     }
     if (list->empty()) continue;
     auto best = list->begin();
@@ -289,6 +290,7 @@ void write_valve_h5(const fs::path& path, const PreprocessInput& input,
   }
   for (const NamedPoint& c : f.commissures) h5.write("/landmarks/" + c.name, v3(c.position));
   for (const NamedPoint& n : f.nadirs) h5.write("/landmarks/" + n.name, v3(n.position));
+  for (const NamedPoint& n : f.fused_commissures) h5.write("/landmarks/" + n.name, v3(n.position));
   for (const LeafletSurfaceFit& fit : result.leaflet_fits) {
     const BSplineSurface& s = fit.surface;
     const std::string g = "/leaflets/" + fit.leaflet + "/surface";
@@ -394,6 +396,7 @@ void write_geometry(const fs::path& folder, const PreprocessInput& input,
     }
     for (const NamedPoint& c : f.commissures) root["landmarks"][c.name] = vec(c.position);
     for (const NamedPoint& n : f.nadirs) root["landmarks"][n.name] = vec(n.position);
+    for (const NamedPoint& n : f.fused_commissures) root["landmarks"][n.name] = vec(n.position);
     if (result.root_fit) {
       root["root_fit"]["residual_rms"] = result.root_fit->rms_residual();
       root["root_fit"]["residual_max"] = result.root_fit->max_residual();
@@ -458,6 +461,7 @@ void write_geometry(const fs::path& folder, const PreprocessInput& input,
     std::vector<std::pair<std::string, Eigen::Vector3d>> points;
     for (const NamedPoint& c : f.commissures) points.emplace_back(c.name, c.position);
     for (const NamedPoint& n : f.nadirs) points.emplace_back(n.name, n.position);
+    for (const NamedPoint& n : f.fused_commissures) points.emplace_back(n.name, n.position);
     points.emplace_back("annulus-centre", f.annulus_centre);
     if (f.stj_found) points.emplace_back("stj-centre", f.stj_centre);
     write_markups(staging / "landmarks.mrk.json", points);

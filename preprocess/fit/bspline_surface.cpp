@@ -2,32 +2,69 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace valvesim::preprocess {
 
-namespace {
-
-std::vector<double> clamped_uniform(int count, int degree) {
-  // count + degree + 1 knots: degree + 1 zeros, uniform interior, degree + 1 ones.
-  std::vector<double> k(static_cast<std::size_t>(count + degree + 1), 0.0);
-  const int interior = count - degree - 1;
-  for (int i = 0; i < interior; ++i) {
-    k[static_cast<std::size_t>(degree + 1 + i)] = static_cast<double>(i + 1) / (interior + 1);
+std::vector<double> BSplineSurface::clamped_knots(int count, int degree, double crease) {
+  if (degree < 1 || count <= degree) {
+    throw std::invalid_argument("BSplineSurface::clamped_knots: needs count > degree >= 1");
   }
-  for (int i = count; i < count + degree + 1; ++i) k[static_cast<std::size_t>(i)] = 1.0;
+  // count + degree + 1 knots: degree + 1 zeros, the interior ones, degree + 1 ones.
+  std::vector<double> k(static_cast<std::size_t>(degree + 1), 0.0);
+  const int interior = count - degree - 1;
+  if (!(crease > 0.0 && crease < 1.0)) {
+    for (int i = 0; i < interior; ++i) k.push_back(static_cast<double>(i + 1) / (interior + 1));
+  } else {
+    // n1 + n2 spans either side: (n1 - 1) + degree + (n2 - 1) interior knots.
+    const int spans = interior - degree + 2;
+    if (spans < 2) {
+      throw std::invalid_argument(
+          "BSplineSurface::clamped_knots: a crease needs count >= 2 degree + 1");
+    }
+    const int n1 = std::clamp(static_cast<int>(std::lround(spans * crease)), 1, spans - 1);
+    const int n2 = spans - n1;
+    for (int i = 1; i < n1; ++i) k.push_back(crease * i / n1);
+    for (int i = 0; i < degree; ++i) k.push_back(crease);
+    for (int i = 1; i < n2; ++i) k.push_back(crease + (1.0 - crease) * i / n2);
+  }
+  k.insert(k.end(), static_cast<std::size_t>(degree + 1), 1.0);
   return k;
 }
-
-}  // namespace
 
 BSplineSurface::BSplineSurface(int nu, int nv, int p, int q) : nu_(nu), nv_(nv), p_(p), q_(q) {
   if (p < 1 || q < 1 || nu <= p || nv <= q) {
     throw std::invalid_argument("BSplineSurface: needs nu > p >= 1 and nv > q >= 1");
   }
-  knots_u_ = clamped_uniform(nu, p);
-  knots_v_ = clamped_uniform(nv, q);
+  knots_u_ = clamped_knots(nu, p);
+  knots_v_ = clamped_knots(nv, q);
   control_.assign(static_cast<std::size_t>(nu * nv), Eigen::Vector3d::Zero());
+}
+
+BSplineSurface::BSplineSurface(std::vector<double> knots_u, int nv, int p, int q)
+    : nu_(static_cast<int>(knots_u.size()) - p - 1), nv_(nv), p_(p), q_(q) {
+  if (p < 1 || q < 1 || nu_ <= p || nv <= q) {
+    throw std::invalid_argument("BSplineSurface: needs nu > p >= 1 and nv > q >= 1");
+  }
+  bool ok = std::is_sorted(knots_u.begin(), knots_u.end());
+  for (int i = 0; i <= p; ++i) {
+    ok =
+        ok && knots_u[static_cast<std::size_t>(i)] == 0.0 && knots_u[knots_u.size() - 1 - i] == 1.0;
+  }
+  for (std::size_t i = static_cast<std::size_t>(p) + 1;
+       ok && i + static_cast<std::size_t>(p) + 1 < knots_u.size(); ++i) {
+    const auto multiplicity = std::count(knots_u.begin(), knots_u.end(), knots_u[i]);
+    ok = multiplicity <= p;
+  }
+  if (!ok) {
+    throw std::invalid_argument(
+        "BSplineSurface: the u knots must be clamped on [0, 1], non-decreasing, with interior "
+        "multiplicity <= p");
+  }
+  knots_u_ = std::move(knots_u);
+  knots_v_ = clamped_knots(nv, q);
+  control_.assign(static_cast<std::size_t>(nu_ * nv), Eigen::Vector3d::Zero());
 }
 
 int BSplineSurface::basis(const std::vector<double>& knots, int degree, int count, double t,

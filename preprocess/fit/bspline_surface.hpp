@@ -1,11 +1,13 @@
 #pragma once
 // valvesim::preprocess::BSplineSurface — a tensor-product B-spline surface
 //     S(u, v) = sum_i sum_j N_i,p(u) N_j,q(v) P_ij,   u, v in [0, 1],
-// with clamped uniform knot vectors (the surface interpolates its corner control points and
-// its boundary follows the boundary control polygons), evaluated with the Cox-de Boor
-// recursion (Piegl & Tiller, The NURBS Book, 2nd ed., algorithms A2.1-A2.3). A NURBS with
-// all weights 1; written to STEP through gmsh's OpenCASCADE kernel later.
+// with clamped knot vectors (the surface interpolates its corner control points and its
+// boundary follows the boundary control polygons; uniform unless given, e.g. with a crease:
+// an interior u knot of multiplicity p, where the surface is only C0), evaluated with the Cox-de
+// Boor recursion (Piegl & Tiller, The NURBS Book, 2nd ed., algorithms A2.1-A2.3). A NURBS with all
+// weights 1; written to STEP through gmsh's OpenCASCADE kernel later.
 #include <Eigen/Core>
+#include <limits>
 #include <vector>
 
 namespace valvesim::preprocess {
@@ -14,6 +16,16 @@ class BSplineSurface {
  public:
   /// nu x nv control points (nu > p, nv > q), all at the origin.
   BSplineSurface(int nu, int nv, int p = 3, int q = 3);
+  /// Control points at the origin for the u knots given (clamped: p + 1 zeros and ones at
+  /// the ends, non-decreasing, interior multiplicity <= p; nu = knots_u.size() - p - 1) and
+  /// nv clamped uniform in v. Throws std::invalid_argument otherwise.
+  BSplineSurface(std::vector<double> knots_u, int nv, int p = 3, int q = 3);
+
+  /// Clamped knots in [0, 1] for `count` control points of `degree`: uniform, or, with
+  /// `crease` in (0, 1), uniform on either side of a knot of multiplicity `degree` at
+  /// `crease` (the spans shared in proportion to the two sides' lengths).
+  static std::vector<double> clamped_knots(
+      int count, int degree, double crease = std::numeric_limits<double>::quiet_NaN());
 
   int nu() const { return nu_; }
   int nv() const { return nv_; }

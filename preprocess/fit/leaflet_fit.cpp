@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <numbers>
+#include <optional>
 
 #include "common/core/error.hpp"
 
@@ -151,6 +152,10 @@ struct Boundary {
   std::vector<std::pair<double, Eigen::Vector2d>> free_edge;   // (u, top-view point)
   std::vector<std::pair<double, double>> free_edge_height;     // (u, z), from the points
   Eigen::Vector3d c1, c2;
+  // A conjoint cusp's vestigial commissure: its point on the attachment line (u, point),
+  // and the control-point column of the crease (C0 along u there), -1 when none.
+  std::optional<std::pair<double, Eigen::Vector3d>> fused_commissure;
+  int crease_column = -1;
 };
 
 void fit_control_points(BSplineSurface& s, const Eigen::Matrix3Xd& points,
@@ -203,8 +208,12 @@ void fit_control_points(BSplineSurface& s, const Eigen::Matrix3Xd& points,
     }
   };
   for (int j = 0; j < s.nv(); ++j) {
-    for (int i = 1; i + 1 < s.nu(); ++i)
+    for (int i = 1; i + 1 < s.nu(); ++i) {
+      // The crease may kink in the lower half of the leaflet (the attachment line's V);
+      // toward the free edge it fades (a kink there follows the noise).
+      if (i == boundary.crease_column && 2 * j < s.nv()) continue;
       add_stencil(x.index(i - 1, j), x.index(i, j), x.index(i + 1, j));
+    }
   }
   for (int i = 1; i + 1 < s.nu(); ++i) {
     for (int j = 1; j + 1 < s.nv(); ++j)
@@ -213,6 +222,11 @@ void fit_control_points(BSplineSurface& s, const Eigen::Matrix3Xd& points,
   // The collapsed columns at the commissures (few points lie near a commissure, none in a
   // missing patch there): as strong as a tenth of the points each.
   const double corner = 0.1 * n;
+  // The vestigial commissure's tip, as strong as the commissures.
+  if (boundary.fused_commissure) {
+    basis_row(boundary.fused_commissure->first, 0.0);
+    add_row(ata, atb, corner, boundary.fused_commissure->second.transpose());
+  }
   ata(m - 2, m - 2) += corner;
   atb.row(m - 2) += corner * boundary.c1.transpose();
   ata(m - 1, m - 1) += corner;
@@ -277,11 +291,58 @@ std::vector<std::pair<double, double>> free_edge_heights(const Eigen::Matrix3Xd&
   std::nth_element(counts.begin(), counts.begin() + counts.size() / 2, counts.end());
   const std::size_t median = counts[counts.size() / 2];
   std::vector<std::pair<double, double>> out;
+  std::vector<bool> held;
   for (Band& b : bands) {
-    if (b.z.size() < 3 || 2 * b.z.size() < median || b.v_max < 0.95) continue;
+    held.push_back(!(b.z.size() < 3 || 2 * b.z.size() < median || b.v_max < 0.95));
+    if (!held.back()) continue;
     std::partial_sort(b.z.begin(), b.z.begin() + 2, b.z.end(), std::greater<>());
     out.emplace_back(b.u, 0.5 * (b.z[0] + b.z[1]));
   }
+  // A run of bands without a target between bands with one (a missing patch on the free
+  // edge, e.g. at the coaptation point): bridged by a parabola in u through the targets
+  // within 0.2 of the run on either side (with at least three on each), so the patch does
+  // not sag into the gap. Runs at the ends (next to a commissure) are left to the corner.
+  std::vector<std::pair<double, double>> bridged;
+  for (std::size_t i = 0; i < bands.size();) {
+    if (held[i]) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j < bands.size() && !held[j]) ++j;
+    if (i > 0 && j < bands.size()) {
+      const double lo = bands[i].u, hi = bands[j - 1].u;
+      std::vector<std::pair<double, double>> near;
+      int left = 0, right = 0;
+      for (const auto& [u, z] : out) {
+        if (u < lo && u >= lo - 0.2) {
+          near.emplace_back(u, z);
+          ++left;
+        }
+        if (u > hi && u <= hi + 0.2) {
+          near.emplace_back(u, z);
+          ++right;
+        }
+      }
+      if (left >= 3 && right >= 3) {
+        const double mid = 0.5 * (lo + hi);
+        Eigen::MatrixXd a(static_cast<Eigen::Index>(near.size()), 3);
+        Eigen::VectorXd rhs(a.rows());
+        for (std::size_t k = 0; k < near.size(); ++k) {
+          const double d = near[k].first - mid;
+          a.row(static_cast<Eigen::Index>(k)) << 1.0, d, d * d;
+          rhs(static_cast<Eigen::Index>(k)) = near[k].second;
+        }
+        const Eigen::Vector3d c = a.colPivHouseholderQr().solve(rhs);
+        for (std::size_t k = i; k < j; ++k) {
+          const double d = bands[k].u - mid;
+          bridged.emplace_back(bands[k].u, c(0) + c(1) * d + c(2) * d * d);
+        }
+      }
+    }
+    i = j;
+  }
+  out.insert(out.end(), bridged.begin(), bridged.end());
   return out;
 }
 
@@ -291,6 +352,7 @@ LeafletSurfaceFit fit_leaflet_surface(const std::string& leaflet, const Eigen::M
                                       const std::vector<AttachmentSample>& attachment,
                                       const Eigen::Vector3d& c1, const Eigen::Vector3d& c2,
                                       const Eigen::Vector2d& coaptation,
+                                      const std::optional<Eigen::Vector3d>& fused_commissure,
                                       const LeafletFitParameters& p0) {
   // Control points along the free edge in proportion to the leaflet's span between its
   // commissures (a bicuspid conjoint cusp spans up to 240 deg).
@@ -300,9 +362,27 @@ LeafletSurfaceFit fit_leaflet_surface(const std::string& leaflet, const Eigen::M
   const int control_u =
       std::max(p.control_v,
                static_cast<int>(std::lround(p.control_u_per_120_deg * span / (2.0 * kPi / 3.0))));
+  const TopView top(attachment, c1, c2, coaptation);
+  Boundary boundary;
   LeafletSurfaceFit fit;
   fit.leaflet = leaflet;
-  fit.surface = BSplineSurface(control_u, p.control_v);
+  if (fused_commissure) {
+    // The attachment line kinks at the vestigial commissure, and the leaflet with it along
+    // the line from there toward the free edge: a u knot of multiplicity 3 there (C0), with
+    // two more control points so the spans stay as long.
+    const double u = top.u_of(std::atan2(fused_commissure->y(), fused_commissure->x()));
+    if (u > 0.1 && u < 0.9) {
+      fit.surface = BSplineSurface(BSplineSurface::clamped_knots(control_u + 2, 3, u), p.control_v);
+      std::vector<double> values;
+      const int first =
+          BSplineSurface::basis(fit.surface.knots_u(), 3, fit.surface.nu(), u, values);
+      for (int a = 0; a <= 3; ++a) {
+        if (values[static_cast<std::size_t>(a)] > 0.999) boundary.crease_column = first + a;
+      }
+      boundary.fused_commissure.emplace(u, *fused_commissure);
+    }
+  }
+  if (boundary.crease_column < 0) fit.surface = BSplineSurface(control_u, p.control_v);
   fit.points = static_cast<std::size_t>(points.cols());
   if (points.cols() < 3 * control_u * p.control_v) {
     ErrorContext where;
@@ -313,9 +393,7 @@ LeafletSurfaceFit fit_leaflet_surface(const std::string& leaflet, const Eigen::M
                 where,
                 "check the leaflet's label; at 0.5 mm spacing a leaflet has 1000-1600 points");
   }
-  const TopView top(attachment, c1, c2, coaptation);
   std::vector<Eigen::Vector2d> uv = initial_parameters(points, top);
-  Boundary boundary;
   boundary.c1 = c1;
   boundary.c2 = c2;
   for (const AttachmentSample& a : attachment) {
@@ -405,8 +483,12 @@ std::vector<LeafletSurfaceFit> fit_leaflet_surfaces(const ValveFrame& frame,
       throw Error("has no commissures or attachment line in the valve frame", where,
                   "check that the frame was found for these leaflets");
     }
+    std::optional<Eigen::Vector3d> fused;
+    for (const NamedPoint& f : frame.fused_commissures) {
+      if (f.name == "fused-commissure-" + name) fused = frame.to_frame(f.position);
+    }
     out.push_back(fit_leaflet_surface(name, local[k], att->samples, frame.to_frame(c1->position),
-                                      frame.to_frame(c2->position), coaptation, parameters));
+                                      frame.to_frame(c2->position), coaptation, fused, parameters));
   }
   return out;
 }

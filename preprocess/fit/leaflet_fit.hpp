@@ -16,6 +16,7 @@
 //  - each point's (u, v) is corrected to its closest point on the patch (Gauss-Newton).
 // Reports the residuals (point to patch) of the last fit.
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,11 +50,16 @@ struct LeafletSurfaceFit {
 /// Fits one leaflet. `points` and the landmarks are in the valve frame (ValveFrame::to_frame);
 /// `attachment` are the leaflet's attachment samples (frame angles, increasing); `c1`, `c2`
 /// the commissures at its smaller and larger angle; `coaptation` the coaptation point (top
-/// view, frame). Throws Error naming the leaflet when it has too few points for the patch.
+/// view, frame); `fused_commissure` a conjoint cusp's vestigial commissure (frame), where the
+/// patch gets a crease: a u knot of multiplicity 3 (C0) on the iso-line through it, not
+/// smoothed across in the half of the control net next to the wall, and the point itself
+/// as a target as strong as a commissure. Throws Error naming
+/// the leaflet when it has too few points for the patch.
 LeafletSurfaceFit fit_leaflet_surface(const std::string& leaflet, const Eigen::Matrix3Xd& points,
                                       const std::vector<AttachmentSample>& attachment,
                                       const Eigen::Vector3d& c1, const Eigen::Vector3d& c2,
                                       const Eigen::Vector2d& coaptation,
+                                      const std::optional<Eigen::Vector3d>& fused_commissure,
                                       const LeafletFitParameters& parameters = {});
 
 /// The fits of every leaflet of a valve whose frame has been found: each leaflet's points

@@ -94,6 +94,40 @@ std::optional<Line> fit_line(const std::vector<double>& x, const std::vector<dou
   return Line{c(0), c(1)};
 }
 
+// Where two attachment lines rising into a tip meet (a commissure, or the vestigial
+// commissure between the two sinuses of a conjoint cusp): samples (xa, za) before the tip,
+// (xb, zb) after it, angles about `ref`. Both sides curve up into the tip (convex): one
+// parabola per side with a shared curvature, so that their difference is a line and they
+// meet once; when that fit is not convex, the straight lines la, lb. The angle is kept in
+// [lo, hi]; returns it and sets `height`.
+double tip_angle_height(const std::vector<double>& xa, const std::vector<double>& za,
+                        const std::vector<double>& xb, const std::vector<double>& zb, double ref,
+                        double lo, double hi, const Line& la, const Line& lb, double& height) {
+  Eigen::MatrixXd joint(static_cast<Eigen::Index>(xa.size() + xb.size()), 5);
+  Eigen::VectorXd rhs(joint.rows());
+  joint.setZero();
+  for (std::size_t i = 0; i < xa.size(); ++i) {
+    const double d = xa[i] - ref;
+    joint.row(static_cast<Eigen::Index>(i)) << 1.0, d, 0.0, 0.0, d * d;
+    rhs(static_cast<Eigen::Index>(i)) = za[i];
+  }
+  for (std::size_t i = 0; i < xb.size(); ++i) {
+    const double d = xb[i] - ref;
+    const auto row = static_cast<Eigen::Index>(xa.size() + i);
+    joint.row(row) << 0.0, 0.0, 1.0, d, d * d;
+    rhs(row) = zb[i];
+  }
+  const Eigen::VectorXd c = joint.colPivHouseholderQr().solve(rhs);
+  double theta = std::clamp(ref + (lb.c0 - la.c0) / (la.c1 - lb.c1), lo, hi);
+  height = la.c0 + la.c1 * (theta - ref);
+  if (c(1) - c(3) > 0.0 && c(4) >= 0.0) {
+    theta = std::clamp(ref + (c(2) - c(0)) / (c(1) - c(3)), lo, hi);
+    const double d = theta - ref;
+    height = c(0) + c(1) * d + c(4) * d * d;
+  }
+  return theta;
+}
+
 Error frame_error(const std::string& structure, const std::string& problem,
                   const std::string& fix) {
   ErrorContext where;
@@ -512,6 +546,51 @@ ValveFrame find_valve_frame(const Eigen::Matrix3Xd& root, const Eigen::Matrix3Xd
                         "check its label; a closed leaflet dips to the annulus between its "
                         "commissures");
     }
+    // A leaflet with two nadirs (a bicuspid conjoint cusp) spans two sinuses, whose
+    // attachment lines meet in a vestigial commissure at the highest point between them:
+    // fitted like a commissure, over up to 25 degrees each side (at most 4/5 of the way
+    // down to either nadir).
+    for (std::size_t g = 0; g + 1 < minima.size(); ++g) {
+      std::size_t top = minima[g];
+      for (std::size_t i = minima[g]; i <= minima[g + 1]; ++i) {
+        if (z[i] > z[top]) top = i;
+      }
+      const double ref = s[top].theta;
+      const double left = std::min(kCommissureWindow, 0.8 * (ref - s[minima[g]].theta));
+      const double right = std::min(kCommissureWindow, 0.8 * (s[minima[g + 1]].theta - ref));
+      std::vector<double> xa, za, ra, xb, zb, rb;
+      for (const auto& q : s) {
+        if (q.theta >= ref - left && q.theta <= ref) {
+          xa.push_back(q.theta);
+          za.push_back(q.height);
+          ra.push_back(q.radius);
+        }
+        if (q.theta >= ref && q.theta <= ref + right) {
+          xb.push_back(q.theta);
+          zb.push_back(q.height);
+          rb.push_back(q.radius);
+        }
+      }
+      const auto la = fit_line(xa, za, ref), lb = fit_line(xb, zb, ref);
+      if (!la || !lb || !(la->c1 > 0.0) || !(lb->c1 < 0.0)) {
+        log::warn(
+            "valve frame: leaflet {}: no vestigial commissure found between its nadirs (the "
+            "attachment line does not rise into a tip there)",
+            leaf.name);
+        continue;
+      }
+      double height = 0.0;
+      const double theta = tip_angle_height(xa, za, xb, zb, ref, ref - 0.5 * left,
+                                            ref + 0.5 * right, *la, *lb, height);
+      std::vector<double> radii = ra;
+      radii.insert(radii.end(), rb.begin(), rb.end());
+      std::string name = "fused-commissure-" + leaf.name;
+      if (minima.size() > 2) {
+        name += '-';
+        name += std::to_string(g + 1);
+      }
+      frame.fused_commissures.push_back({name, basis.global(theta, median(radii), height)});
+    }
   }
 
   for (std::size_t k = 0; k < leaves.size(); ++k) {
@@ -546,33 +625,9 @@ ValveFrame find_valve_frame(const Eigen::Matrix3Xd& root, const Eigen::Matrix3Xd
           "its attachment line and that of leaflet " + b.name + " do not meet in a commissure",
           "check the two leaflets' labels");
     }
-    // Both sides curve up into the tip (convex): one parabola per side with a shared
-    // curvature, so that their difference is a line and they meet once.
-    Eigen::MatrixXd joint(static_cast<Eigen::Index>(xa.size() + xb.size()), 5);
-    Eigen::VectorXd rhs(joint.rows());
-    joint.setZero();
-    for (std::size_t i = 0; i < xa.size(); ++i) {
-      const double d = xa[i] - ref;
-      joint.row(static_cast<Eigen::Index>(i)) << 1.0, d, 0.0, 0.0, d * d;
-      rhs(static_cast<Eigen::Index>(i)) = za[i];
-    }
-    for (std::size_t i = 0; i < xb.size(); ++i) {
-      const double d = xb[i] - ref;
-      const auto row = static_cast<Eigen::Index>(xa.size() + i);
-      joint.row(row) << 0.0, 0.0, 1.0, d, d * d;
-      rhs(row) = zb[i];
-    }
-    const Eigen::VectorXd c = joint.colPivHouseholderQr().solve(rhs);
-    const auto clamped = [&](double t) {
-      return std::clamp(t, end - 10.0 * kDeg, start + 10.0 * kDeg);
-    };
-    double theta = clamped(ref + (lb->c0 - la->c0) / (la->c1 - lb->c1));
-    double height = la->c0 + la->c1 * (theta - ref);
-    if (c(1) - c(3) > 0.0 && c(4) >= 0.0) {
-      theta = clamped(ref + (c(2) - c(0)) / (c(1) - c(3)));
-      const double d = theta - ref;
-      height = c(0) + c(1) * d + c(4) * d * d;
-    }
+    double height = 0.0;
+    const double theta = tip_angle_height(xa, za, xb, zb, ref, end - 10.0 * kDeg,
+                                          start + 10.0 * kDeg, *la, *lb, height);
     log::debug(
         "valve frame: commissure {}-{}: fits z = {:.3f} + {:.3f} dtheta ({} samples), {:.3f} + "
         "{:.3f} dtheta ({} samples) about {:.2f} deg; meet at {:.2f} deg, height {:.3f}",

@@ -23,6 +23,8 @@
 //     their 25 degrees next to it by parabolas with one shared curvature (convex into the
 //     tip; the difference is a line, so they meet once), which bridges a missing patch at
 //     the tip; the radius from straight-line fits of the wall radius.
+//     A leaflet with two nadirs (bicuspid conjoint cusp): the vestigial commissure between
+//     them, fitted the same way at the attachment line's highest point between the nadirs.
 //  6. Annulus: the plane through the nadirs (least squares; perpendicular to the axis through
 //     their mean when there are two); its centre and diameter from a circle fitted to the
 //     root points within 0.75 mm of the plane.
@@ -65,6 +67,9 @@ struct ValveFrame {
   double stj_diameter = 0.0;            ///< NaN when not found
   std::vector<NamedPoint> commissures;  ///< "commissure-A-B", leaflets in increasing angle
   std::vector<NamedPoint> nadirs;       ///< "nadir-<leaflet>[-1|-2]"
+  /// The vestigial commissure between the two sinuses of a conjoint cusp (a leaflet with two
+  /// nadirs): "fused-commissure-<leaflet>".
+  std::vector<NamedPoint> fused_commissures;
   struct Attachment {
     std::string leaflet;
     std::vector<AttachmentSample> samples;  ///< frame angles and heights

@@ -210,9 +210,24 @@ double wrap_distance(double a, double b) {
 }
 
 /// The u of the patch's iso-line through the vestigial commissure of a conjoint cusp (the
-/// highest attachment sample between its two nadirs), or NaN when the leaflet has not two
-/// nadirs.
+/// frame's fused commissure, the patch's crease; else the highest attachment sample between
+/// its two nadirs), or NaN when the leaflet has neither.
 double raphe_parameter(const ValveFrame& frame, const LeafletSurfaceFit& fit) {
+  auto nearest_u = [&](const Vec3& target) {
+    double best_u = 0.5, best_d = std::numeric_limits<double>::infinity();
+    for (int i = 0; i <= 2000; ++i) {
+      const double u = i / 2000.0;
+      const double d = (fit.surface.point(u, 0.0) - target).norm();
+      if (d < best_d) {
+        best_d = d;
+        best_u = u;
+      }
+    }
+    return best_u;
+  };
+  for (const NamedPoint& f : frame.fused_commissures) {
+    if (f.name == "fused-commissure-" + fit.leaflet) return nearest_u(frame.to_frame(f.position));
+  }
   const NamedPoint* n1 = nullptr;
   const NamedPoint* n2 = nullptr;
   for (const NamedPoint& n : frame.nadirs) {
@@ -243,17 +258,7 @@ double raphe_parameter(const ValveFrame& frame, const LeafletSurfaceFit& fit) {
     if (att->samples[i].height > att->samples[top].height) top = i;
   }
   const AttachmentSample& s = att->samples[top];
-  const Vec3 target(s.radius * std::cos(s.theta), s.radius * std::sin(s.theta), s.height);
-  double best_u = 0.5, best_d = std::numeric_limits<double>::infinity();
-  for (int i = 0; i <= 2000; ++i) {
-    const double u = i / 2000.0;
-    const double d = (fit.surface.point(u, 0.0) - target).norm();
-    if (d < best_d) {
-      best_d = d;
-      best_u = u;
-    }
-  }
-  return best_u;
+  return nearest_u(Vec3(s.radius * std::cos(s.theta), s.radius * std::sin(s.theta), s.height));
 }
 
 struct LeafletMesh {

@@ -16,8 +16,8 @@
 //               free-edge-<L>, free-edge
 //               commissures-<L>, commissures (the two commissure corners, both faces)
 //               raphe-<L> (a conjoint cusp only: the nodes within half an element of the
-//               patch's u iso-line through the vestigial commissure, the highest point of
-//               the attachment line between the cusp's two nadirs, from wall to free edge)
+//               patch's u iso-line through the vestigial commissure, the patch's crease
+//               (ValveFrame::fused_commissures), from wall to free edge)
 //   face sets   attachment-<L>, attachment (the side faces along the attachment edge)
 // Fibres: per cell, the patch's circumferential direction S_u (commissure to commissure,
 // parallel to the free edge) at the cell's centre, projected on the cell's mid-surface.

@@ -46,7 +46,9 @@ struct LandmarkErrors {
   double axis_deg = 0.0;
   double commissure = 0.0;  ///< largest distance of a true commissure to the nearest found one
   double nadir = 0.0;
-  double annulus = 0.0;  ///< relative
+  double fused_commissure = 0.0;  ///< vestigial commissures of conjoint cusps
+  bool has_fused = false;         ///< the valve has any
+  double annulus = 0.0;           ///< relative
   double annulus_diameter = 0.0, annulus_truth = 0.0;
   double stj_diameter = 0.0, stj_truth = 0.0;
   long missing = 0;  ///< |found - true| landmarks of either kind
@@ -146,13 +148,19 @@ Measured measure(const std::filesystem::path& spec_file, long seed, bool make_me
   const PreprocessResult result = run_preprocess(input, {}, make_meshes);
   const ValveFrame& f = result.frame;
 
-  std::vector<Eigen::Vector3d> commissures, nadirs;
+  std::vector<Eigen::Vector3d> commissures, nadirs, fused;
   Eigen::Vector3d stj = Eigen::Vector3d::Zero();
   for (const synth::Landmark& l : anatomy.landmarks()) {
     const Eigen::Vector3d x = cloud.pose.apply(l.position);
     if (l.name.rfind("commissure-", 0) == 0) commissures.push_back(x);
+    if (l.name.rfind("fused-commissure-", 0) == 0) fused.push_back(x);
     if (l.name.rfind("nadir-", 0) == 0) nadirs.push_back(x);
     if (l.name == "stj-centre") stj = x;
+  }
+  for (const Eigen::Vector3d& c : cloud.patch_centres) {
+    const Eigen::Vector3d x = f.to_frame(c);
+    log::info("verify preprocess: missing patch centred at ({:.2f} {:.2f} {:.2f}) in the frame",
+              x.x(), x.y(), x.z());
   }
   // The fitted leaflet patches against the true mid-surfaces (patient frame).
   Measured measured;
@@ -194,8 +202,12 @@ Measured measure(const std::filesystem::path& spec_file, long seed, bool make_me
       const double d = to_fit(truth.points.col(i));
       if (d > worst) {
         worst = d;
-        worst_where =
-            fmt::format("truth (u, v) = ({:.3f}, {:.3f})", truth_uv.uv(0, i), truth_uv.uv(1, i));
+        const Eigen::Vector3d t = f.to_frame(truth.points.col(i)),
+                              c = f.to_frame(to_fit.closest(truth.points.col(i)));
+        worst_where = fmt::format(
+            "truth (u, v) = ({:.3f}, {:.3f}): truth ({:.2f} {:.2f} {:.2f}), fit ({:.2f} {:.2f} "
+            "{:.2f}) in the frame",
+            truth_uv.uv(0, i), truth_uv.uv(1, i), t.x(), t.y(), t.z(), c.x(), c.y(), c.z());
       }
     }
     const double rms = std::sqrt(sum / weight);
@@ -251,9 +263,12 @@ Measured measure(const std::filesystem::path& spec_file, long seed, bool make_me
   e.axis_deg = std::acos(std::clamp(f.axis.dot(axis), -1.0, 1.0)) * 180.0 / std::numbers::pi;
   e.commissure = worst_match(commissures, f.commissures);
   e.nadir = worst_match(nadirs, f.nadirs);
+  e.has_fused = !fused.empty();
+  e.fused_commissure = e.has_fused ? worst_match(fused, f.fused_commissures) : 0.0;
   e.missing =
       std::labs(static_cast<long>(commissures.size()) - static_cast<long>(f.commissures.size())) +
-      std::labs(static_cast<long>(nadirs.size()) - static_cast<long>(f.nadirs.size()));
+      std::labs(static_cast<long>(nadirs.size()) - static_cast<long>(f.nadirs.size())) +
+      std::labs(static_cast<long>(fused.size()) - static_cast<long>(f.fused_commissures.size()));
   e.annulus_truth = 2.0 * anatomy.annulus_radius();
   e.annulus_diameter = f.annulus_diameter;
   e.annulus = std::abs(f.annulus_diameter - e.annulus_truth) / e.annulus_truth;
@@ -261,10 +276,11 @@ Measured measure(const std::filesystem::path& spec_file, long seed, bool make_me
   e.stj_diameter = f.stj_diameter;
   log::info(
       "verify preprocess: {} seed {}: axis {:.3f} deg, commissures {:.3f} mm, nadirs {:.3f} "
-      "mm, annulus {:.3f} / {:.3f} mm, {} landmarks missing or extra, STJ centre off by {:.2f} mm "
+      "mm, vestigial commissures {:.3f} mm, annulus {:.3f} / {:.3f} mm, {} landmarks missing or "
+      "extra, STJ centre off by {:.2f} mm "
       "(NaN: not found)",
-      spec_file.filename().string(), seed, e.axis_deg, e.commissure, e.nadir, e.annulus_diameter,
-      e.annulus_truth, e.missing, (f.stj_centre - stj).norm());
+      spec_file.filename().string(), seed, e.axis_deg, e.commissure, e.nadir, e.fused_commissure,
+      e.annulus_diameter, e.annulus_truth, e.missing, (f.stj_centre - stj).norm());
   return measured;
 }
 
@@ -274,10 +290,14 @@ void add_records(std::vector<VerificationRecord>& out, const std::string& name,
                         kLandmarkTolerance, kSource));
   out.push_back(
       at_most(name, what + "nadirs: largest error [mm]", e.nadir, kLandmarkTolerance, kSource));
+  if (e.has_fused) {
+    out.push_back(at_most(name, what + "vestigial commissures: largest error [mm]",
+                          e.fused_commissure, kLandmarkTolerance, kSource));
+  }
   out.push_back(make_record(name, what + "annulus diameter [mm]", e.annulus_diameter,
                             e.annulus_truth, kDiameterTolerance, kSource));
   out.push_back(at_most(name, what + "landmarks missing or extra", static_cast<double>(e.missing),
-                        0.0, "issue 6: every commissure and nadir found"));
+                        0.0, "issue 6: every commissure (vestigial ones too) and nadir found"));
   out.push_back(informational(name, what + "flow axis error [deg]", e.axis_deg, 0.0, kSource));
   out.push_back(informational(name, what + "STJ diameter [mm]", e.stj_diameter, e.stj_truth,
                               "truth: 2 r_STJ"));
@@ -383,6 +403,8 @@ std::vector<VerificationRecord> run_preprocess_verification(const VerifyOptions&
         const LandmarkErrors e = measure(dir / (std::string(type) + ".yaml"), seed).landmarks;
         worst.axis_deg = std::max(worst.axis_deg, e.axis_deg);
         worst.commissure = std::max(worst.commissure, e.commissure);
+        worst.fused_commissure = std::max(worst.fused_commissure, e.fused_commissure);
+        worst.has_fused = worst.has_fused || e.has_fused;
         worst.nadir = std::max(worst.nadir, e.nadir);
         worst.missing = std::max(worst.missing, e.missing);
         if (e.annulus >= worst.annulus) {

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 #include "preprocess/clean/point_cloud_cleaning.hpp"
@@ -62,6 +63,39 @@ TEST(BSplineSurface, ReproducesAPlaneAndInterpolatesCorners) {
   }
   EXPECT_LT((s.point(1, 1) - s.control(6, 4)).norm(), 1e-14);
   EXPECT_NEAR(surface_area(s), a.cross(b).norm(), 1e-10);
+}
+
+// A crease: a u knot of multiplicity 3 (clamped_knots with `crease`) makes the patch only C0
+// there, so control points on |u - crease| at their Greville abscissae reproduce that V
+// exactly (linear precision on each side), with the slope jumping from -1 to +1.
+TEST(BSplineSurface, CreaseKnotReproducesAV) {
+  const double crease = 0.4;
+  const std::vector<double> knots = BSplineSurface::clamped_knots(12, 3, crease);
+  ASSERT_EQ(knots.size(), 16u);
+  EXPECT_EQ(std::count(knots.begin(), knots.end(), crease), 3);
+  BSplineSurface s(knots, 5);
+  ASSERT_EQ(s.nu(), 12);
+  auto greville = [](const std::vector<double>& k, int i) {
+    return (k[i + 1] + k[i + 2] + k[i + 3]) / 3.0;
+  };
+  for (int j = 0; j < 5; ++j) {
+    for (int i = 0; i < 12; ++i) {
+      const double g = greville(s.knots_u(), i), h = greville(s.knots_v(), j);
+      s.control(i, j) = Eigen::Vector3d(g, h, std::abs(g - crease));
+    }
+  }
+  for (double u : {0.0, 0.1, 0.39, 0.4, 0.41, 0.75, 1.0}) {
+    EXPECT_NEAR(s.point(u, 0.3).z(), std::abs(u - crease), 1e-12) << u;
+  }
+  Eigen::Vector3d p, su, sv;
+  s.derivatives(crease - 1e-9, 0.5, p, su, sv);
+  EXPECT_NEAR(su.z(), -1.0, 1e-6);
+  s.derivatives(crease + 1e-9, 0.5, p, su, sv);
+  EXPECT_NEAR(su.z(), 1.0, 1e-6);
+  // Knots that are not clamped, or repeat more than the degree, are refused.
+  EXPECT_THROW(BSplineSurface({0, 0, 0, 0.5, 1, 1, 1, 1}, 5), std::invalid_argument);
+  EXPECT_THROW(BSplineSurface({0, 0, 0, 0, 0.5, 0.5, 0.5, 0.5, 1, 1, 1, 1}, 5),
+               std::invalid_argument);
 }
 
 // On a clean cloud (no noise, outliers or gaps) the fitted leaflets follow the true

@@ -86,6 +86,13 @@ TEST(ValveFrame, OrientationAndBicuspidLandmarks) {
   EXPECT_EQ(f.commissures.size(), 2u);
   EXPECT_EQ(f.nadirs.size(), 3u);
   EXPECT_NEAR(f.annulus_diameter, 25.0, 0.5);
+  // The conjoint cusp's two sinuses meet in its vestigial commissure.
+  ASSERT_EQ(f.fused_commissures.size(), 1u);
+  EXPECT_EQ(f.fused_commissures[0].name, "fused-commissure-" + anatomy.leaflet_name(1));
+  for (const auto& l : anatomy.landmarks()) {
+    if (l.name.rfind("fused-commissure-", 0) != 0) continue;
+    EXPECT_LT((f.fused_commissures[0].position - in.cloud.pose.apply(l.position)).norm(), 1.0);
+  }
 }
 
 TEST(ValveFrame, TooFewPointsNameTheStructure) {
