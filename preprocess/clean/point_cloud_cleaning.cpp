@@ -9,6 +9,7 @@
 #include <CGAL/property_map.h>
 #include <CGAL/remove_outliers.h>
 
+#include <algorithm>
 #include <chrono>
 #include <tuple>
 
@@ -84,8 +85,10 @@ CleanedStructure clean_structure(const std::string& structure, const Eigen::Matr
   }
   if (p.smooth) {
     t0 = std::chrono::steady_clock::now();
-    CGAL::jet_smooth_point_set<CGAL::Sequential_tag>(
-        items, static_cast<unsigned>(p.smoothing_neighbours), pmap);
+    // A small structure is smoothed over all its points.
+    const std::size_t k =
+        std::min(static_cast<std::size_t>(std::max(p.smoothing_neighbours, 6)), items.size() - 1);
+    CGAL::jet_smooth_point_set<CGAL::Sequential_tag>(items, static_cast<unsigned>(k), pmap);
     out.steps.push_back({"jet smoothing", items.size(), items.size(), seconds_since(t0)});
   }
   if (p.simplify_cell > 0.0) {

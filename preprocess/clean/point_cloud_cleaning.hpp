@@ -25,7 +25,9 @@ struct CleaningParameters {
   int outlier_neighbours = 16;
   double outlier_factor = 3.0;
   bool smooth = true;
-  int smoothing_neighbours = 48;
+  /// Jet-smoothing neighbourhood: 128 points, a ~3 mm radius at 0.5 mm spacing (48 left the
+  /// commissure tips up to 0.8 mm off at sigma 0.3 mm; docs/preprocess.md).
+  int smoothing_neighbours = 128;
   int normal_neighbours = 24;
   double simplify_cell = 0.0;  ///< 0 = no simplification
 };

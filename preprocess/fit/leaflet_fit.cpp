@@ -268,7 +268,8 @@ void fit_control_points(BSplineSurface& s, const Eigen::Matrix3Xd& points,
 // not reach the free edge (no point beyond v = 0.95) or hold under half the median band's
 // points (a missing patch: their top is not the edge) get no target.
 std::vector<std::pair<double, double>> free_edge_heights(const Eigen::Matrix3Xd& points,
-                                                         const std::vector<Eigen::Vector2d>& uv) {
+                                                         const std::vector<Eigen::Vector2d>& uv,
+                                                         double z_start, double z_end) {
   struct Band {
     double u;
     std::vector<double> z;
@@ -291,17 +292,24 @@ std::vector<std::pair<double, double>> free_edge_heights(const Eigen::Matrix3Xd&
   std::nth_element(counts.begin(), counts.begin() + counts.size() / 2, counts.end());
   const std::size_t median = counts[counts.size() / 2];
   std::vector<std::pair<double, double>> out;
-  std::vector<bool> held;
-  for (Band& b : bands) {
-    held.push_back(!(b.z.size() < 3 || 2 * b.z.size() < median || b.v_max < 0.95));
+  // A band next to one without a target is at the rim of the gap, which cuts its top
+  // too (it came out up to 0.7 mm low): none either.
+  std::vector<bool> full, held;
+  for (const Band& b : bands) {
+    full.push_back(!(b.z.size() < 3 || 2 * b.z.size() < median || b.v_max < 0.95));
+  }
+  for (std::size_t i = 0; i < bands.size(); ++i) {
+    held.push_back(full[i] && (i == 0 || full[i - 1]) && (i + 1 == bands.size() || full[i + 1]));
     if (!held.back()) continue;
+    Band& b = bands[i];
     std::partial_sort(b.z.begin(), b.z.begin() + 2, b.z.end(), std::greater<>());
     out.emplace_back(b.u, 0.5 * (b.z[0] + b.z[1]));
   }
-  // A run of bands without a target between bands with one (a missing patch on the free
-  // edge, e.g. at the coaptation point): bridged by a parabola in u through the targets
-  // within 0.2 of the run on either side (with at least three on each), so the patch does
-  // not sag into the gap. Runs at the ends (next to a commissure) are left to the corner.
+  // A run of bands without a target (a missing patch on the free edge, at the coaptation
+  // point or next to a commissure): bridged by a parabola in u through the targets within
+  // 0.2 of the run on either side (at least three on each; at an end, the commissure's
+  // height at u = 0 or 1 stands for that side), so the patch neither sags into the gap nor
+  // runs on above the points next to a commissure.
   std::vector<std::pair<double, double>> bridged;
   for (std::size_t i = 0; i < bands.size();) {
     if (held[i]) {
@@ -310,10 +318,18 @@ std::vector<std::pair<double, double>> free_edge_heights(const Eigen::Matrix3Xd&
     }
     std::size_t j = i;
     while (j < bands.size() && !held[j]) ++j;
-    if (i > 0 && j < bands.size()) {
+    {
       const double lo = bands[i].u, hi = bands[j - 1].u;
       std::vector<std::pair<double, double>> near;
       int left = 0, right = 0;
+      if (i == 0) {
+        near.emplace_back(0.0, z_start);
+        left = 3;
+      }
+      if (j == bands.size()) {
+        near.emplace_back(1.0, z_end);
+        right = 3;
+      }
       for (const auto& [u, z] : out) {
         if (u < lo && u >= lo - 0.2) {
           near.emplace_back(u, z);
@@ -402,19 +418,59 @@ LeafletSurfaceFit fit_leaflet_surface(const std::string& leaflet, const Eigen::M
     boundary.attachment.emplace_back(
         u, Eigen::Vector3d(a.radius * std::cos(a.theta), a.radius * std::sin(a.theta), a.height));
   }
-  // The free edge on the coaptation lines, but not within 3 mm of the coaptation point,
-  // where a closed free edge rounds the corner between the two lines (the nodule).
+  // Between the commissures and the first and last samples (a gap in the cloud at a tip
+  // leaves several degrees without any), the attachment line runs nearly straight into
+  // the tip: targets at the samples' spacing, linear in angle, radius and height.
+  if (boundary.attachment.size() >= 2) {
+    std::sort(boundary.attachment.begin(), boundary.attachment.end(),
+              [](const auto& x, const auto& y) { return x.first < y.first; });
+    std::vector<double> steps;
+    for (std::size_t i = 1; i < boundary.attachment.size(); ++i) {
+      steps.push_back(boundary.attachment[i].first - boundary.attachment[i - 1].first);
+    }
+    std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2),
+                     steps.end());
+    const double du = steps[steps.size() / 2];
+    auto bridge = [&](double u_corner, const Eigen::Vector3d& corner,
+                      const std::pair<double, Eigen::Vector3d>& sample) {
+      const double t0 = std::atan2(corner.y(), corner.x());
+      double t1 = std::atan2(sample.second.y(), sample.second.x());
+      while (t1 > t0 + kPi) t1 -= 2 * kPi;
+      while (t1 < t0 - kPi) t1 += 2 * kPi;
+      const double r0 = corner.head<2>().norm(), r1 = sample.second.head<2>().norm();
+      const double gap = sample.first - u_corner;
+      const int n = static_cast<int>(std::floor(std::abs(gap) / du - 0.5));
+      for (int k = 1; k <= n; ++k) {
+        const double w = 1.0 - static_cast<double>(k) * du / std::abs(gap);  // 1 at the sample
+        const double t = t0 + w * (t1 - t0), r = r0 + w * (r1 - r0);
+        const double z = corner.z() + w * (sample.second.z() - corner.z());
+        boundary.attachment.emplace_back(u_corner + w * gap,
+                                         Eigen::Vector3d(r * std::cos(t), r * std::sin(t), z));
+      }
+    };
+    const auto first = boundary.attachment.front(), last = boundary.attachment.back();
+    if (du > 0.0) {
+      bridge(0.0, c1, first);
+      bridge(1.0, c2, last);
+    }
+  }
+  // The free edge on the coaptation lines, but not within 1 mm of the coaptation point,
+  // where a closed free edge rounds the corner between the two lines (the nodule); a
+  // bicuspid's free edge runs straight through it (a turn under 10 deg).
+  const Eigen::Vector2d d1 = (c1.head<2>() - coaptation).normalized(),
+                        d2 = (c2.head<2>() - coaptation).normalized();
+  const bool corner_at_coaptation = d1.dot(d2) > std::cos(kPi - 10.0 * kPi / 180.0);
   for (int i = 1; i < 40; ++i) {
     const double u = i / 40.0;
     const Eigen::Vector2d f = top.free_edge(u);
-    if ((f - coaptation).norm() < 1.0) continue;
+    if (corner_at_coaptation && (f - coaptation).norm() < 1.0) continue;
     // Closed leaflets touch along the line, so their mid-surfaces end half a thickness short
     // of it: move the target that far toward the leaflet's own wall.
     const Eigen::Vector2d inward = (top.attachment(u) - f).normalized();
     boundary.free_edge.emplace_back(u, f + p.free_edge_inset * inward);
   }
   for (int round = 0; round < p.iterations; ++round) {
-    if (round > 0) boundary.free_edge_height = free_edge_heights(points, uv);
+    if (round > 0) boundary.free_edge_height = free_edge_heights(points, uv, c1.z(), c2.z());
     fit_control_points(fit.surface, points, uv, p.smoothing, boundary);
     for (Eigen::Index k = 0; k < points.cols(); ++k) {
       uv[static_cast<std::size_t>(k)] =
