@@ -102,7 +102,8 @@ std::optional<Line> fit_line(const std::vector<double>& x, const std::vector<dou
 // [lo, hi]; returns it and sets `height`.
 double tip_angle_height(const std::vector<double>& xa, const std::vector<double>& za,
                         const std::vector<double>& xb, const std::vector<double>& zb, double ref,
-                        double lo, double hi, const Line& la, const Line& lb, double& height) {
+                        double lo, double hi, const Line& la, const Line& lb, double& height,
+                        std::function<double(double)>* height_at = nullptr) {
   Eigen::MatrixXd joint(static_cast<Eigen::Index>(xa.size() + xb.size()), 5);
   Eigen::VectorXd rhs(joint.rows());
   joint.setZero();
@@ -120,11 +121,20 @@ double tip_angle_height(const std::vector<double>& xa, const std::vector<double>
   const Eigen::VectorXd c = joint.colPivHouseholderQr().solve(rhs);
   double theta = std::clamp(ref + (lb.c0 - la.c0) / (la.c1 - lb.c1), lo, hi);
   height = la.c0 + la.c1 * (theta - ref);
+  // The mean of the two sides' heights at an angle.
+  std::function<double(double)> both = [la, lb, ref](double t) {
+    return 0.5 * (la.c0 + la.c1 * (t - ref) + lb.c0 + lb.c1 * (t - ref));
+  };
   if (c(1) - c(3) > 0.0 && c(4) >= 0.0) {
     theta = std::clamp(ref + (c(2) - c(0)) / (c(1) - c(3)), lo, hi);
     const double d = theta - ref;
     height = c(0) + c(1) * d + c(4) * d * d;
+    both = [c, ref](double t) {
+      const double e = t - ref;
+      return 0.5 * (c(0) + c(1) * e + c(2) + c(3) * e) + c(4) * e * e;
+    };
   }
+  if (height_at != nullptr) *height_at = both;
   return theta;
 }
 
@@ -255,6 +265,46 @@ class DensityGrid {
   }
   std::unordered_map<std::uint64_t, std::vector<Eigen::Vector3d>> cells_;
 };
+
+// The angle at which the line where leaflets a and b meet in top view (their coaptation
+// line, from the valve centre to their commissure) reaches the radius rc: in 1 mm bins of
+// the distance s along the direction theta0, between 35 % and 85 % of rc, the boundary is
+// midway between a's points (the 90th percentile of their offset across the direction) and
+// b's (the 10th); a line through those midpoints (at least 4 bins) is followed to s = rc.
+std::optional<double> coaptation_angle(const std::vector<LeafletPoints>& leaflets,
+                                       const std::string& a, const std::string& b,
+                                       const Basis& basis, double theta0, double rc) {
+  const Eigen::Vector2d dir(std::cos(theta0), std::sin(theta0)), across(-dir.y(), dir.x());
+  const double s_lo = 0.35 * rc, s_hi = 0.85 * rc;
+  const int bins = static_cast<int>(std::floor(s_hi - s_lo));
+  if (bins < 4) return std::nullopt;
+  std::vector<std::vector<double>> wa(static_cast<std::size_t>(bins)), wb(wa.size());
+  for (const LeafletPoints& l : leaflets) {
+    const bool is_a = l.name == a, is_b = l.name == b;
+    if (!is_a && !is_b) continue;
+    for (Eigen::Index i = 0; i < l.points.cols(); ++i) {
+      const Eigen::Vector2d q = basis.local(l.points.col(i)).head<2>();
+      const double s = q.dot(dir), w = q.dot(across);
+      if (s < s_lo || s >= s_lo + bins || std::abs(w) > 4.0) continue;
+      (is_a ? wa : wb)[static_cast<std::size_t>(s - s_lo)].push_back(w);
+    }
+  }
+  std::vector<double> xs, ws;
+  for (int k = 0; k < bins; ++k) {
+    auto& pa = wa[static_cast<std::size_t>(k)];
+    auto& pb = wb[static_cast<std::size_t>(k)];
+    if (pa.size() < 5 || pb.size() < 5) continue;
+    std::sort(pa.begin(), pa.end());
+    std::sort(pb.begin(), pb.end());
+    const double edge_a = pa[static_cast<std::size_t>(0.9 * static_cast<double>(pa.size() - 1))];
+    const double edge_b = pb[static_cast<std::size_t>(0.1 * static_cast<double>(pb.size() - 1))];
+    xs.push_back(s_lo + k + 0.5);
+    ws.push_back(0.5 * (edge_a + edge_b));
+  }
+  const auto line = fit_line(xs, ws, rc);
+  if (xs.size() < 4 || !line) return std::nullopt;
+  return theta0 + std::atan2(line->c0, rc);
+}
 
 // The attachment line of one leaflet: where the leaflet meets the wall, every 2 degrees
 // about the axis. In a window of +-3 degrees, the leaflet points within 2 mm of the
@@ -626,8 +676,27 @@ ValveFrame find_valve_frame(const Eigen::Matrix3Xd& root, const Eigen::Matrix3Xd
           "check the two leaflets' labels");
     }
     double height = 0.0;
-    const double theta = tip_angle_height(xa, za, xb, zb, ref, end - 10.0 * kDeg,
-                                          start + 10.0 * kDeg, *la, *lb, height);
+    std::function<double(double)> height_at;
+    double theta = tip_angle_height(xa, za, xb, zb, ref, end - 10.0 * kDeg, start + 10.0 * kDeg,
+                                    *la, *lb, height, &height_at);
+    // The leaflets' coaptation line gives the angle a second time, independently of the
+    // steep attachment lines (whose meeting angle a small offset of either shifts by
+    // degrees): the commissure is taken at the mean of the two angles, at the height of the
+    // attachment fits there. They disagree by more than 5 degrees only when the coaptation
+    // line is not straight near the wall; then the attachment lines' angle stands.
+    {
+      const double rc = 0.5 * (fa->c0 + fa->c1 * (theta - ref) + fb->c0 + fb->c1 * (theta - ref));
+      if (const auto coapt = coaptation_angle(leaflets, a.name, b.name, basis, theta, rc)) {
+        log::debug(
+            "valve frame: commissure {}-{}: coaptation line reaches the wall at {:.2f} deg, the "
+            "attachment lines meet at {:.2f} deg",
+            a.name, b.name, *coapt / kDeg, theta / kDeg);
+        if (std::abs(*coapt - theta) < 5.0 * kDeg) {
+          theta = 0.5 * (theta + *coapt);
+          height = height_at(theta);
+        }
+      }
+    }
     log::debug(
         "valve frame: commissure {}-{}: fits z = {:.3f} + {:.3f} dtheta ({} samples), {:.3f} + "
         "{:.3f} dtheta ({} samples) about {:.2f} deg; meet at {:.2f} deg, height {:.3f}",

@@ -22,7 +22,9 @@
 //  5. Commissures: where two neighbouring leaflets' attachment lines meet: both fitted over
 //     their 25 degrees next to it by parabolas with one shared curvature (convex into the
 //     tip; the difference is a line, so they meet once), which bridges a missing patch at
-//     the tip; the radius from straight-line fits of the wall radius.
+//     the tip; the radius from straight-line fits of the wall radius. The angle is averaged
+//     with where the two leaflets' coaptation line (their boundary in top view, between 35
+//     and 85 % of the radius) reaches the wall; the height is the attachment fits' there.
 //     A leaflet with two nadirs (bicuspid conjoint cusp): the vestigial commissure between
 //     them, fitted the same way at the attachment line's highest point between the nadirs.
 //  6. Annulus: the plane through the nadirs (least squares; perpendicular to the axis through

@@ -10,7 +10,8 @@ gtest_discover_tests(test_preprocess TEST_PREFIX "preprocess." PROPERTIES LABELS
 
 # The cases of `valvesim verify preprocess` (label verification), each a few seconds.
 foreach(case landmarks-tav landmarks-bav landmarks-bhv landmarks-poses root-tav root-bav root-bhv
-             meshes-tav meshes-bav meshes-bhv surfaces-tav surfaces-bhv)
+             meshes-tav meshes-bav meshes-bhv surfaces-tav surfaces-bav surfaces-bhv
+             surfaces-poses)
   add_test(NAME verify.preprocess.${case}
            COMMAND valvesim --log-level warn verify preprocess --case ${case})
   set_tests_properties(verify.preprocess.${case} PROPERTIES LABELS verification TIMEOUT 600)
