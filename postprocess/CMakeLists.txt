@@ -3,7 +3,8 @@
 add_library(valvesim_postprocess
   metrics/flow_metrics.cpp
   metrics/jet.cpp
+  metrics/leaflet_stress.cpp
   metrics/orifice.cpp
   metrics/time_series.cpp)
 valvesim_target_defaults(valvesim_postprocess)
-target_link_libraries(valvesim_postprocess PUBLIC valvesim_core Eigen3::Eigen)
+target_link_libraries(valvesim_postprocess PUBLIC valvesim_core valvesim_mesh Eigen3::Eigen)

@@ -1,12 +1,16 @@
 // Valve metrics (postprocess/metrics) on shapes and flows with known answers (issue 7).
 #include <gtest/gtest.h>
 
+#include "common/mesh/generators.hpp"
+
 #include <Eigen/Geometry>
 #include <cmath>
+#include <map>
 #include <numbers>
 
 #include "postprocess/metrics/flow_metrics.hpp"
 #include "postprocess/metrics/jet.hpp"
+#include "postprocess/metrics/leaflet_stress.hpp"
 #include "postprocess/metrics/orifice.hpp"
 #include "postprocess/metrics/time_series.hpp"
 
@@ -185,6 +189,67 @@ TEST(Jet, GaussianJetOffTheAxis) {
   PlaneSamples backward = p;
   backward.velocity *= -1.0;
   EXPECT_THROW(jet_metrics(backward, origin, axis), std::invalid_argument);
+}
+
+// Regions and statistics on a 10 x 4 x 1 strip of hexahedra (a leaflet A of 10 x 4 mm,
+// free edge y = 4, commissures its two ends, raphe the cells of 4 < x < 6): with the
+// defaults (3 mm, 1 mm) the commissure regions hold 8 cells each (centroids within 3 mm of
+// (0 or 10, 4, +-0.2)), the free edge the other 4 cells of the top row, the raphe 6, the
+// belly 14. Values x + 10 y at the centroids: maxima 44.5 (all, at (9.5, 3.5)), 41.5 (free
+// edge), 30.5 (raphe), 31.5 (belly); the nearest-rank 95th percentile of all 40 values is
+// the 38th smallest, 42.5.
+TEST(LeafletStress, RegionsAndStatisticsOfAStrip) {
+  mesh::PlateSpec spec;
+  spec.Lx = 10.0;
+  spec.Ly = 4.0;
+  spec.thickness = 0.4;
+  spec.nx = 10;
+  spec.ny = 4;
+  mesh::VolumeMesh m = mesh::make_plate(spec);
+  std::vector<std::int32_t> all(m.num_cells()), raphe, top, ends;
+  std::vector<double> values(m.num_cells());
+  for (std::size_t c = 0; c < m.num_cells(); ++c) {
+    all[c] = static_cast<std::int32_t>(c);
+    Eigen::Vector3d x = Eigen::Vector3d::Zero();
+    for (std::int32_t n : m.hexes[c]) x += m.points.col(n) / 8.0;
+    values[c] = x.x() + 10.0 * x.y();
+    if (x.x() > 4.0 && x.x() < 6.0) raphe.push_back(static_cast<std::int32_t>(c));
+  }
+  for (Eigen::Index n = 0; n < m.points.cols(); ++n) {
+    if (std::abs(m.points(1, n) - 4.0) > 1e-12) continue;
+    top.push_back(static_cast<std::int32_t>(n));
+    if (m.points(0, n) < 1e-12 || m.points(0, n) > 10.0 - 1e-12) {
+      ends.push_back(static_cast<std::int32_t>(n));
+    }
+  }
+  m.cell_sets["leaflet-A"] = all;
+  m.cell_sets["raphe-A"] = raphe;
+  m.node_sets["free-edge-A"] = top;
+  m.node_sets["commissures-A"] = ends;
+
+  const std::vector<std::string> regions = leaflet_cell_regions(m, "A");
+  std::map<std::string, int> count;
+  for (const auto& r : regions) ++count[r];
+  EXPECT_EQ(count["commissures"], 16);
+  EXPECT_EQ(count["free-edge"], 4);
+  EXPECT_EQ(count["raphe"], 6);
+  EXPECT_EQ(count["belly"], 14);
+
+  const std::vector<LeafletStress> stats = leaflet_stress_statistics(m, values);
+  ASSERT_EQ(stats.size(), 1u);
+  EXPECT_EQ(stats[0].leaflet, "A");
+  std::map<std::string, RegionStress> by;
+  for (const auto& r : stats[0].regions) by[r.region] = r;
+  EXPECT_EQ(by["all"].cells, 40u);
+  EXPECT_DOUBLE_EQ(by["all"].max, 44.5);
+  EXPECT_LT((by["all"].max_at - Eigen::Vector3d(9.5, 3.5, 0.0)).norm(), 1e-12);
+  EXPECT_DOUBLE_EQ(by["all"].p95, 42.5);
+  EXPECT_DOUBLE_EQ(by["free-edge"].max, 41.5);
+  EXPECT_DOUBLE_EQ(by["raphe"].max, 30.5);
+  EXPECT_DOUBLE_EQ(by["belly"].max, 31.5);
+  EXPECT_THROW(leaflet_cell_regions(m, "B"), std::invalid_argument);
+  EXPECT_THROW(leaflet_stress_statistics(m, {1.0}), std::invalid_argument);
+  EXPECT_DOUBLE_EQ(nearest_rank_percentile({3.0, 1.0, 2.0}, 0.5), 2.0);
 }
 
 }  // namespace
