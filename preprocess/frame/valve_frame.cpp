@@ -682,8 +682,8 @@ ValveFrame find_valve_frame(const Eigen::Matrix3Xd& root, const Eigen::Matrix3Xd
     // The leaflets' coaptation line gives the angle a second time, independently of the
     // steep attachment lines (whose meeting angle a small offset of either shifts by
     // degrees): the commissure is taken at the mean of the two angles, at the height of the
-    // attachment fits there. They disagree by more than 5 degrees only when the coaptation
-    // line is not straight near the wall; then the attachment lines' angle stands.
+    // attachment fits there. Where they disagree by more than 5 degrees (a coaptation line
+    // that is not straight near the wall), the attachment lines' angle stands.
     {
       const double rc = 0.5 * (fa->c0 + fa->c1 * (theta - ref) + fb->c0 + fb->c1 * (theta - ref));
       if (const auto coapt = coaptation_angle(leaflets, a.name, b.name, basis, theta, rc)) {
