@@ -2,7 +2,7 @@
 
 #include <cctype>
 
-namespace valvesim::io::detail {
+namespace valvesim::io {
 
 std::string xml_escape(const std::string& s) {
   std::string out;
@@ -30,6 +30,8 @@ std::string xml_escape(const std::string& s) {
   }
   return out;
 }
+
+namespace detail {
 
 std::string xml_unescape(const std::string& s) {
   static const std::pair<const char*, char> kEntities[] = {
@@ -88,4 +90,5 @@ std::optional<XmlAttributes> parse_xml_attributes(const std::string& body) {
   }
 }
 
-}  // namespace valvesim::io::detail
+}  // namespace detail
+}  // namespace valvesim::io

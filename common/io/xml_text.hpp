@@ -7,12 +7,13 @@
 #include <utility>
 #include <vector>
 
+#include "common/io/xml_escape.hpp"
+
 namespace valvesim::io::detail {
 
 using XmlAttributes = std::vector<std::pair<std::string, std::string>>;
 
-/// Escapes & < > " ' for text and attribute values.
-std::string xml_escape(const std::string& s);
+using io::xml_escape;
 /// Undoes xml_escape (the five predefined entities; anything else is kept as written).
 std::string xml_unescape(const std::string& s);
 /// 1-based line of position `pos` in `text`.
