@@ -26,7 +26,7 @@ JetMetrics jet_metrics(const PlaneSamples& s, const Eigen::Vector3d& axis_point,
   if (!(m.peak_velocity > 0.0)) {
     throw std::invalid_argument("jet_metrics: no sample has forward flow along the axis");
   }
-  double weight = 0.0, core_flow = 0.0;
+  double weight = 0.0;  // the core's flow rate
   Eigen::Vector3d position = Eigen::Vector3d::Zero(), velocity = Eigen::Vector3d::Zero();
   for (Eigen::Index i = 0; i < n; ++i) {
     const double ua = s.velocity.col(i).dot(a);
@@ -37,7 +37,6 @@ JetMetrics jet_metrics(const PlaneSamples& s, const Eigen::Vector3d& axis_point,
     position += w * s.points.col(i);
     velocity += w * s.velocity.col(i);
     m.core_area += area;
-    core_flow += w;
   }
   m.centroid = position / weight;
   const Eigen::Vector3d d = m.centroid - axis_point;
@@ -45,7 +44,7 @@ JetMetrics jet_metrics(const PlaneSamples& s, const Eigen::Vector3d& axis_point,
   const Eigen::Vector3d mean = velocity / weight;
   const double along = mean.dot(a), across = (mean - along * a).norm();
   m.angle_deg = std::atan2(across, along) * 180.0 / std::numbers::pi;
-  m.core_mean_velocity = core_flow / m.core_area;
+  m.core_mean_velocity = weight / m.core_area;
   return m;
 }
 
