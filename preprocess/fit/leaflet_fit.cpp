@@ -418,42 +418,6 @@ LeafletSurfaceFit fit_leaflet_surface(const std::string& leaflet, const Eigen::M
     boundary.attachment.emplace_back(
         u, Eigen::Vector3d(a.radius * std::cos(a.theta), a.radius * std::sin(a.theta), a.height));
   }
-  // Between the commissures and the first and last samples (a gap in the cloud at a tip
-  // leaves several degrees without any), the attachment line runs nearly straight into
-  // the tip: targets at the samples' spacing, linear in angle, radius and height.
-  if (boundary.attachment.size() >= 2) {
-    std::sort(boundary.attachment.begin(), boundary.attachment.end(),
-              [](const auto& x, const auto& y) { return x.first < y.first; });
-    std::vector<double> steps;
-    for (std::size_t i = 1; i < boundary.attachment.size(); ++i) {
-      steps.push_back(boundary.attachment[i].first - boundary.attachment[i - 1].first);
-    }
-    std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2),
-                     steps.end());
-    const double du = steps[steps.size() / 2];
-    auto bridge = [&](double u_corner, const Eigen::Vector3d& corner,
-                      const std::pair<double, Eigen::Vector3d>& sample) {
-      const double t0 = std::atan2(corner.y(), corner.x());
-      double t1 = std::atan2(sample.second.y(), sample.second.x());
-      while (t1 > t0 + kPi) t1 -= 2 * kPi;
-      while (t1 < t0 - kPi) t1 += 2 * kPi;
-      const double r0 = corner.head<2>().norm(), r1 = sample.second.head<2>().norm();
-      const double gap = sample.first - u_corner;
-      const int n = static_cast<int>(std::floor(std::abs(gap) / du - 0.5));
-      for (int k = 1; k <= n; ++k) {
-        const double w = 1.0 - static_cast<double>(k) * du / std::abs(gap);  // 1 at the sample
-        const double t = t0 + w * (t1 - t0), r = r0 + w * (r1 - r0);
-        const double z = corner.z() + w * (sample.second.z() - corner.z());
-        boundary.attachment.emplace_back(u_corner + w * gap,
-                                         Eigen::Vector3d(r * std::cos(t), r * std::sin(t), z));
-      }
-    };
-    const auto first = boundary.attachment.front(), last = boundary.attachment.back();
-    if (du > 0.0) {
-      bridge(0.0, c1, first);
-      bridge(1.0, c2, last);
-    }
-  }
   // The free edge on the coaptation lines, but not within 1 mm of the coaptation point,
   // where a closed free edge rounds the corner between the two lines (the nodule); a
   // bicuspid's free edge runs straight through it (a turn under 10 deg).
