@@ -1,6 +1,7 @@
 #include "postprocess/metrics/orifice.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <stdexcept>
 
@@ -66,9 +67,7 @@ std::vector<Eigen::Vector2d> orifice_loop(const std::vector<Eigen::Matrix3Xd>& f
                                           const Eigen::Vector3d& origin,
                                           const Eigen::Vector3d& axis) {
   const Eigen::Vector3d n = axis.normalized();
-  const Eigen::Vector3d trial =
-      std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  const Eigen::Vector3d e1 = (trial - trial.dot(n) * n).normalized();
+  const Eigen::Vector3d e1 = n.unitOrthogonal();
   const Eigen::Vector3d e2 = n.cross(e1);
   std::vector<Eigen::Vector2d> loop;
   for (const Eigen::Matrix3Xd& edge : free_edges) {

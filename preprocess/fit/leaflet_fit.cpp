@@ -400,11 +400,11 @@ LeafletSurfaceFit fit_leaflet_surface(const std::string& leaflet, const Eigen::M
   }
   if (boundary.crease_column < 0) fit.surface = BSplineSurface(control_u, p.control_v);
   fit.points = static_cast<std::size_t>(points.cols());
-  if (points.cols() < 3 * control_u * p.control_v) {
+  if (points.cols() < 3 * fit.surface.nu() * fit.surface.nv()) {
     ErrorContext where;
     where.field = "leaflet-" + leaflet;
     throw Error("has " + std::to_string(points.cols()) + " points, too few for a " +
-                    std::to_string(control_u) + " x " + std::to_string(p.control_v) +
+                    std::to_string(fit.surface.nu()) + " x " + std::to_string(fit.surface.nv()) +
                     " control-point patch",
                 where,
                 "check the leaflet's label; at 0.5 mm spacing a leaflet has 1000-1600 points");
