@@ -1,6 +1,7 @@
 // valvesim — the command line. Each subcommand is a real stage; later stages add
 // their own (preprocess, solve, report, run, cohort, synth).
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -73,29 +74,40 @@ int main(int argc, char** argv) {
   std::string case_file, case_out;
   std::vector<std::string> sets;
   bool print_defaults = false;
-  kase->add_option("FILE", case_file, "case file (.yaml)");
-  kase->add_flag("--print-defaults", print_defaults,
-                 "print every case-file key with its default, unit and help");
-  kase->add_option("--set", sets,
-                   "override a ${name:default} parameter of the case file (name=value)");
-  kase->add_option("--output", case_out, "output folder (overrides output.folder)");
+  auto* case_file_opt = kase->add_option("FILE", case_file, "case file (.yaml)");
+  auto* case_defaults_opt =
+      kase->add_flag("--print-defaults", print_defaults,
+                     "print every case-file key with its default, unit and help");
+  auto* case_set_opt = kase->add_option(
+      "--set", sets, "override a ${name:default} parameter of the case file (name=value)");
+  auto* case_out_opt =
+      kase->add_option("--output", case_out, "output folder (overrides output.folder)");
+  case_defaults_opt->excludes(case_file_opt)->excludes(case_set_opt)->excludes(case_out_opt);
 
   auto* synth = app.add_subcommand(
       "synth", "write a synthetic patient (point cloud + ground truth) for a TAV, BAV or BHV");
   std::string synth_folder, synth_spec, synth_type;
   long synth_seed = -1;
   bool synth_force = false, synth_defaults = false;
-  synth->add_option("FOLDER", synth_folder, "patient folder to create");
-  synth->add_option("--spec", synth_spec,
-                    "specification file (.yaml); `--print-defaults` lists its keys");
-  synth->add_option("--type", synth_type, "valve type, overriding the specification")
-      ->check(CLI::IsMember({"tav", "bav", "bhv"}));
-  synth->add_option("--seed", synth_seed, "random seed, overriding the specification")
-      ->check(CLI::NonNegativeNumber);
-  synth->add_flag("--force", synth_force,
-                  "replace an existing folder (once the new one is complete)");
-  synth->add_flag("--print-defaults", synth_defaults,
-                  "print every specification key with its default, unit and help");
+  auto* synth_folder_opt = synth->add_option("FOLDER", synth_folder, "patient folder to create");
+  auto* synth_spec_opt = synth->add_option(
+      "--spec", synth_spec, "specification file (.yaml); `--print-defaults` lists its keys");
+  auto* synth_type_opt =
+      synth->add_option("--type", synth_type, "valve type, overriding the specification")
+          ->check(CLI::IsMember({"tav", "bav", "bhv"}));
+  auto* synth_seed_opt =
+      synth->add_option("--seed", synth_seed, "random seed, overriding the specification")
+          ->check(CLI::NonNegativeNumber);
+  auto* synth_force_opt = synth->add_flag(
+      "--force", synth_force, "replace an existing folder (once the new one is complete)");
+  synth
+      ->add_flag("--print-defaults", synth_defaults,
+                 "print every specification key with its default, unit and help")
+      ->excludes(synth_folder_opt)
+      ->excludes(synth_spec_opt)
+      ->excludes(synth_type_opt)
+      ->excludes(synth_seed_opt)
+      ->excludes(synth_force_opt);
 
   auto* pre = app.add_subcommand(
       "preprocess", "clean a patient's point clouds and find its valve frame and landmarks");
@@ -105,8 +117,13 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version end here with 0; every command-line error exits with 2, the
+    // code of every other user error.
+    return app.exit(e) == 0 ? 0 : 2;
   }
+  // A write past the file-size limit (ulimit -f) fails with EFBIG and is reported like a
+  // full disk, instead of killing the process half-way through a file.
+  std::signal(SIGXFSZ, SIG_IGN);
   try {
     valvesim::log::init_from_environment();
     valvesim::log::set_level(log_level);

@@ -1,6 +1,9 @@
 #include "pipeline/preprocess_command.hpp"
 
+#include <filesystem>
+
 #include "common/core/error.hpp"
+#include "common/io/atomic_file.hpp"
 #include "preprocess/patient_file.hpp"
 #include "preprocess/preprocess_stage.hpp"
 
@@ -13,6 +16,8 @@ int run_preprocess_command(const std::string& folder) {
                 "docs/patient-folder.md)");
   }
   const preprocess::PatientFile patient = preprocess::read_patient_file(folder);
+  // Before the work: the stage's output must be writable as a folder.
+  io::StagedFolder::check_target(std::filesystem::path(folder) / "geometry");
   const preprocess::PreprocessInput input = preprocess::load_patient_input(patient);
   const preprocess::PreprocessResult result = preprocess::run_preprocess(input);
   preprocess::write_geometry(folder, input, result);

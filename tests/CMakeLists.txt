@@ -1,4 +1,4 @@
-# Test suites mirror the source folders. CTest labels: unit, verification, mpi, e2e.
+# Test suites mirror the source folders. CTest labels: unit, verification, mpi, robustness, e2e.
 add_subdirectory(common/config)
 add_subdirectory(common/io)
 add_subdirectory(common/mesh)
@@ -9,3 +9,4 @@ add_subdirectory(ib)
 add_subdirectory(fsi)
 add_subdirectory(preprocess)
 add_subdirectory(postprocess)
+add_subdirectory(robustness)

@@ -69,6 +69,23 @@ const std::string& Node::string(const std::string& key) const {
   return std::get<std::string>(entry(key, Kind::string).value);
 }
 
+std::filesystem::path Node::input_file(const std::string& key) const {
+  std::filesystem::path path(string(key));
+  if (path.is_relative() && !file().empty()) {
+    path = std::filesystem::path(file()).parent_path() / path;
+  }
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    const bool exists = std::filesystem::exists(path, ec);
+    throw Error(exists ? "'" + path.string() + "' is not a regular file"
+                       : "the file '" + path.string() + "' does not exist",
+                where(key),
+                "check the path; a relative path is taken from the folder of " +
+                    (file().empty() ? std::string("the input file") : "'" + file() + "'"));
+  }
+  return path;
+}
+
 const std::vector<double>& Node::real_vector(const std::string& key) const {
   return std::get<std::vector<double>>(entry(key, Kind::real_vector).value);
 }

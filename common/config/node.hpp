@@ -9,6 +9,7 @@
 // which carries the file, line, dotted field path and the value as written.
 //
 // Nodes share the resolved tree; they are cheap to copy and immutable.
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -30,6 +31,10 @@ class Node {
   long integer(const std::string& key) const;
   bool boolean(const std::string& key) const;
   const std::string& string(const std::string& key) const;
+  /// A string key naming an input file: a relative path is taken from the folder of the
+  /// file this map was read from (file()). @throws valvesim::Error at where(key) when no
+  /// regular file is there.
+  std::filesystem::path input_file(const std::string& key) const;
   const std::vector<double>& real_vector(const std::string& key) const;  ///< SI units
   const std::vector<std::string>& string_list(const std::string& key) const;
   Node section(const std::string& key) const;

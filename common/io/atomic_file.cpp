@@ -1,10 +1,12 @@
 #include "common/io/atomic_file.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <system_error>
 #include <utility>
@@ -25,21 +27,28 @@ std::filesystem::path make_temp_name(const std::filesystem::path& target) {
   return temp;
 }
 
+/// create_folder, with `named` (the file to be written there, or the folder) in the error.
+void create_folder_naming(const std::filesystem::path& folder, const std::filesystem::path& named) {
+  if (folder.empty()) return;
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  // Another rank may have created it in between: only a missing folder is an error.
+  std::error_code ignored;
+  if (!std::filesystem::is_directory(folder, ignored)) {
+    const std::string why = ec ? ec.message() : std::strerror(ENOTDIR);
+    throw Error("cannot create output folder '" + folder.string() + "': " + why,
+                file_context(named),
+                "check that the path is not under a regular file and that you have write "
+                "permission there (or give another folder, e.g. with --output)");
+  }
+}
+
 }  // namespace
 
+void create_folder(const std::filesystem::path& folder) { create_folder_naming(folder, folder); }
+
 void create_parent_folder(const std::filesystem::path& path) {
-  const std::filesystem::path folder = path.parent_path();
-  if (!folder.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(folder, ec);
-    if (ec || !std::filesystem::is_directory(folder)) {
-      const std::string why = ec ? ec.message() : std::strerror(ENOTDIR);
-      throw Error("cannot create output folder '" + folder.string() + "': " + why,
-                  file_context(path),
-                  "check that the path is not under a regular file and that you have write "
-                  "permission there");
-    }
-  }
+  create_folder_naming(path.parent_path(), path);
 }
 
 AtomicFile::AtomicFile(std::filesystem::path target) : target_(std::move(target)) {
@@ -135,13 +144,45 @@ std::filesystem::path normal_folder(const std::filesystem::path& p) {
   return out;
 }
 
+/// Removes "<target>.tmp-<pid>" folders whose process has ended (kill -9, a crash): their
+/// contents are incomplete by construction. A pid that runs (or that this process may not
+/// signal) is left alone.
+void remove_abandoned_staging(const std::filesystem::path& target) {
+  const std::filesystem::path parent =
+      target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
+  const std::string prefix = target.filename().string() + ".tmp-";
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(parent, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0 || !entry.is_directory(ec)) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const long pid = std::strtol(digits.c_str(), nullptr, 10);
+    if (pid <= 0 || pid == static_cast<long>(::getpid())) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+      std::filesystem::remove_all(entry.path(), ec);
+    }
+  }
+}
+
 }  // namespace
 
-StagedFolder::StagedFolder(const std::filesystem::path& target) : target_(normal_folder(target)) {
-  if (target_.empty() || target_.filename() == "." || target_.filename() == "..") {
+void StagedFolder::check_target(const std::filesystem::path& target) {
+  const std::filesystem::path folder = normal_folder(target);
+  if (folder.empty() || folder.filename() == "." || folder.filename() == "..") {
     throw Error("'" + target.string() + "' does not name a folder to write", file_context(target),
                 "give the folder's name, e.g. patients/p1");
   }
+  std::error_code ec;
+  if (std::filesystem::exists(folder, ec) && !std::filesystem::is_directory(folder, ec)) {
+    throw Error("exists and is not a folder; valvesim writes a folder of that name",
+                file_context(folder), "move or rename that file, then run again");
+  }
+}
+
+StagedFolder::StagedFolder(const std::filesystem::path& target) : target_(normal_folder(target)) {
+  check_target(target);
+  remove_abandoned_staging(target_);
   staging_ = target_;
   staging_ += ".tmp-" + std::to_string(static_cast<long long>(::getpid()));
   std::error_code ec;

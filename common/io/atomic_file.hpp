@@ -55,11 +55,17 @@ class AtomicFile {
   bool committed_ = false;
 };
 
-/// Writes `content` to `path` atomically (temporary file + rename).
-/// @throws valvesim::Error naming the path, the OS error and a fix.
+/// Creates `folder` and its parents (nothing to do when it exists). Safe to call from every
+/// MPI rank at once. @throws valvesim::Error naming the folder and the OS reason (e.g. a
+/// path under a regular file, no permission, a read-only file system).
+void create_folder(const std::filesystem::path& folder);
+
 /// Creates the folder that will hold `path` (and its parents); Error naming the path
 /// and the OS reason when that is impossible.
 void create_parent_folder(const std::filesystem::path& path);
+
+/// Writes `content` to `path` atomically (temporary file + rename).
+/// @throws valvesim::Error naming the path, the OS error and a fix.
 
 void write_text_atomic(const std::filesystem::path& path, const std::string& content);
 
@@ -70,8 +76,15 @@ void write_text_atomic(const std::filesystem::path& path, const std::string& con
 /// end in a slash.
 class StagedFolder {
  public:
-  /// @throws valvesim::Error naming the folder when the staging folder cannot be created.
+  /// Also removes staging folders of this target left by processes that no longer run
+  /// (a run killed with kill -9).
+  /// @throws valvesim::Error naming the folder when the staging folder cannot be created
+  ///         or the target exists and is not a folder.
   explicit StagedFolder(const std::filesystem::path& target);
+
+  /// The constructor's checks of `target` without creating anything, for a stage to call
+  /// before its work: the target is absent or a folder. @throws valvesim::Error.
+  static void check_target(const std::filesystem::path& target);
   ~StagedFolder();
   StagedFolder(const StagedFolder&) = delete;
   StagedFolder& operator=(const StagedFolder&) = delete;

@@ -603,7 +603,7 @@ SurfaceMesh read_surface(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw Error(std::filesystem::exists(path, ec) ? "not a regular file" : "surface file not found",
-                where, "check the path (relative paths are taken from the working directory)");
+                where, "check the path and the file name");
   }
   SurfaceMesh surface;
   if (ext == ".stl") {

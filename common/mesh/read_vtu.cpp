@@ -92,7 +92,7 @@ VolumeMesh read_vtu_mesh(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw Error("mesh file not found", where,
-                "check the path (relative paths are taken from the working directory)");
+                "check the path and the file name");
   }
   vtkNew<vtkXMLUnstructuredGridReader> reader;
   std::string vtk_errors;

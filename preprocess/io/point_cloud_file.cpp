@@ -11,6 +11,8 @@
 #include <cstdint>
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
+#include <map>
 #include <sstream>
 
 #include "common/core/error.hpp"
@@ -80,16 +82,140 @@ bool read_labels(PointSet& set, std::vector<int>& labels) {
   return true;
 }
 
+/// Bytes of one value of a PLY scalar type (0 for an unknown type name).
+std::size_t ply_type_size(const std::string& type) {
+  static const std::map<std::string, std::size_t> sizes = {
+      {"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},  {"short", 2}, {"ushort", 2},
+      {"int16", 2}, {"uint16", 2},  {"int", 4},    {"uint", 4},   {"int32", 4}, {"uint32", 4},
+      {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
+  const auto it = sizes.find(type);
+  return it == sizes.end() ? 0 : it->second;
+}
+
+/// Why CGAL could not read a PLY file, as precisely as the file allows: an empty file, not
+/// PLY at all, a header without end_header, no x/y/z, fewer vertices than announced, and
+/// for ascii files the first line whose values are missing, not numbers or not finite.
+Error ply_read_error(const std::filesystem::path& path) {
+  const std::string fix = "export the cloud again as PLY with vertex properties x, y, z";
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (!std::getline(in, line)) return Error("the file is empty", file_context(path), fix);
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line != "ply") {
+    return Error("does not start with the line 'ply': not a PLY file (another format, or damaged)",
+                 file_context(path), fix);
+  }
+  std::string format;
+  long vertices = -1;
+  bool in_vertex = false, listed = false, has_xyz[3] = {false, false, false};
+  std::size_t record = 0, properties = 0;
+  int line_number = 1;
+  bool header_done = false;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::string word;
+    words >> word;
+    if (word == "end_header") {
+      header_done = true;
+      break;
+    }
+    if (word == "format") {
+      words >> format;
+    } else if (word == "element") {
+      std::string name;
+      words >> name;
+      in_vertex = name == "vertex";
+      if (in_vertex) words >> vertices;
+    } else if (word == "property" && in_vertex) {
+      std::string type, name;
+      words >> type >> name;
+      if (type == "list") listed = true;
+      ++properties;
+      record += ply_type_size(type);
+      for (int k = 0; k < 3; ++k) has_xyz[k] = has_xyz[k] || name == std::string(1, "xyz"[k]);
+    }
+  }
+  if (!header_done) {
+    return Error("the header has no end_header line (truncated, or not a PLY file)",
+                 file_context(path), fix);
+  }
+  if (vertices <= 0) {
+    return Error("the header declares no vertices ('element vertex N' missing or N = 0)",
+                 file_context(path), fix);
+  }
+  if (!has_xyz[0] || !has_xyz[1] || !has_xyz[2]) {
+    return Error("the vertices have no x, y and z properties", file_context(path), fix);
+  }
+  if (format == "ascii" && !listed) {
+    for (long v = 0; v < vertices; ++v) {
+      if (!std::getline(in, line)) {
+        return Error("the header announces " + std::to_string(vertices) +
+                         " vertices, but the file ends after " + std::to_string(v) + " (truncated)",
+                     file_context(path), fix);
+      }
+      ++line_number;
+      std::istringstream values(line);
+      std::string value;
+      std::size_t count = 0;
+      while (values >> value) {
+        char* end = nullptr;
+        const double x = std::strtod(value.c_str(), &end);
+        if (end == value.c_str() || *end != '\0') {
+          return Error("'" + value + "' is not a number", file_context(path, "", line, line_number),
+                       "fix or remove this vertex");
+        }
+        if (!std::isfinite(x)) {
+          return Error("has a non-finite value '" + value + "'",
+                       file_context(path, "", line, line_number), "fix or remove this vertex");
+        }
+        ++count;
+      }
+      if (count < properties && in.peek() == std::char_traits<char>::eof()) {
+        return Error("the file ends inside vertex " + std::to_string(v + 1) + " of the " +
+                         std::to_string(vertices) + " the header announces (truncated)",
+                     file_context(path, "", line, line_number), fix);
+      }
+      if (count < properties) {
+        return Error("has " + std::to_string(count) + " values, the vertex has " +
+                         std::to_string(properties) + " properties",
+                     file_context(path, "", line, line_number), "fix or remove this vertex");
+      }
+    }
+  } else if (format.rfind("binary", 0) == 0 && !listed && record > 0) {
+    const auto begin = in.tellg();
+    in.seekg(0, std::ios::end);
+    const auto bytes = static_cast<long long>(in.tellg() - begin);
+    const auto need = static_cast<long long>(record) * vertices;
+    if (bytes < need) {
+      return Error("the header announces " + std::to_string(vertices) + " vertices of " +
+                       std::to_string(record) + " bytes (" + std::to_string(need) +
+                       " bytes), but " + std::to_string(bytes) + " follow the header (truncated)",
+                   file_context(path), fix);
+    }
+  }
+  return Error("is not a readable PLY point cloud", file_context(path), fix);
+}
+
 LabelledPointCloud read_ply(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error("cannot open the point-cloud file", file_context(path), "check the path");
   PointSet set;
-  if (!CGAL::IO::read_PLY(in, set) || set.size() == 0) {
-    throw Error(
-        "is not a readable PLY point cloud (truncated, empty, or no x/y/z vertex "
-        "properties)",
-        file_context(path), "export the cloud again as PLY with vertex x, y, z");
+  bool read = false;
+  {
+    // CGAL reports its own parse failures on std::cerr; the error below says more.
+    std::ostringstream cgal_messages;
+    std::streambuf* const cerr = std::cerr.rdbuf(cgal_messages.rdbuf());
+    try {
+      read = CGAL::IO::read_PLY(in, set);
+    } catch (...) {
+      std::cerr.rdbuf(cerr);
+      throw;
+    }
+    std::cerr.rdbuf(cerr);
   }
+  if (!read || set.size() == 0) throw ply_read_error(path);
   LabelledPointCloud cloud;
   cloud.points.resize(3, static_cast<Eigen::Index>(set.size()));
   Eigen::Index i = 0;

@@ -1703,7 +1703,12 @@ std::string temporary_name(const std::filesystem::path& path) { return path.stri
 // All ranks: open the temporary file, run `body`, close, rename on rank 0.
 template <class F>
 void write_h5_atomically(MPI_Comm comm, const std::filesystem::path& path, int rank, F&& body) {
-  if (rank == 0 && path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  // Every rank tries (a folder that cannot be made makes the collective open below fail on
+  // all ranks, not a throw on rank 0 alone that would leave the others waiting).
+  if (path.has_parent_path()) {
+    std::error_code ec;
+    std::filesystem::create_directories(path.parent_path(), ec);
+  }
   MPI_Barrier(comm);
   const std::string tmp = temporary_name(path);
   PetscViewer viewer;

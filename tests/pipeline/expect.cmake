@@ -2,11 +2,14 @@
 #
 #   cmake -DEXIT=<code> [-DMATCH_1=<regex> ... -DMATCH_4=<regex>] [-DNO_MATCH=<regex>]
 #         [-DFILE=<path> [-DFILE_MATCH_1=<regex> ... -DFILE_MATCH_4=<regex>]]
+#         [-DABSENT=<glob>] [-DWORKDIR=<folder>]
 #         -P expect.cmake -- <command> [args...]
 #
 # EXIT is the exact exit code expected (a crash never matches). Each MATCH_n must match the
 # combined stdout + stderr, NO_MATCH must not. FILE is removed before the run and must exist
-# after it; each FILE_MATCH_n must match its contents.
+# after it; each FILE_MATCH_n must match its contents. ABSENT is a glob (a path, or e.g.
+# "p1/geometry*") that must match nothing after the run: no output that looks complete, and
+# no temporary leftovers. WORKDIR is the command's working folder.
 cmake_minimum_required(VERSION 3.22)
 set(command "")
 set(after_dashes FALSE)
@@ -28,7 +31,10 @@ if(DEFINED FILE)
   file(REMOVE "${FILE}")
 endif()
 
-execute_process(COMMAND ${command} RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(DEFINED WORKDIR)
+  set(workdir WORKING_DIRECTORY "${WORKDIR}")
+endif()
+execute_process(COMMAND ${command} ${workdir} RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
 set(all "${out}${err}")
 string(REPLACE ";" " " shown "${command}")
 set(failures "")
@@ -53,6 +59,12 @@ if(DEFINED FILE)
         string(APPEND failures "${FILE} does not match '${FILE_MATCH_${n}}'\n")
       endif()
     endforeach()
+  endif()
+endif()
+if(DEFINED ABSENT)
+  file(GLOB left LIST_DIRECTORIES true "${ABSENT}")
+  if(left)
+    string(APPEND failures "left behind (must not exist): ${left}\n")
   endif()
 endif()
 if(failures)

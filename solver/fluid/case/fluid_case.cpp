@@ -262,7 +262,7 @@ FluidCase::FluidCase(const config::Node& fluid, const std::filesystem::path& cas
       "solves by GMRES + Jacobi (rtol {:g})",
       pc, m.settings.poisson.rtol, m.settings.poisson.atol, m.settings.poisson.max_iterations,
       m.settings.helmholtz.rtol);
-  bodies_ = std::make_unique<ImmersedBodies>(fluid.list("bodies"), case_file);
+  bodies_ = std::make_unique<ImmersedBodies>(fluid.list("bodies"));
   {
     const std::string rec = sv.section("immersed").string("reconstruction");
     bodies_->set_reconstruction(rec == "least-squares" ? ib::Reconstruction::kLeastSquares
@@ -341,7 +341,7 @@ void FluidCase::run(CoupledStep* coupled) {
   for (const auto& p : probes_) points.push_back(p.point);
   const auto planes = out.list("planes");
   if (files) {
-    if (root) std::filesystem::create_directories(output_folder_);
+    io::create_folder(output_folder_);  // every rank: a failure stops them all
     if (root) {
       io::write_text_atomic(output_folder_ / "resolved.yaml", config::resolved_yaml(node_));
       std::vector<std::string> cols = {"step",

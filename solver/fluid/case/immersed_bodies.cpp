@@ -31,11 +31,6 @@ Eigen::Vector3d vec3(const config::Node& n, const std::string& key) {
   return {v[0], v[1], v[2]};
 }
 
-std::filesystem::path relative_to(const std::filesystem::path& case_file, const std::string& p) {
-  const std::filesystem::path path(p);
-  return path.is_absolute() ? path : case_file.parent_path() / path;
-}
-
 Expression time_formula(const config::Node& n, const std::string& key) {
   Expression e(n.string(key), n.where(key));
   if (e.depends_on_position()) {
@@ -45,11 +40,11 @@ Expression time_formula(const config::Node& n, const std::string& key) {
   return e;
 }
 
-mesh::SurfaceMesh read_shape(const config::Node& s, const std::filesystem::path& case_file) {
+mesh::SurfaceMesh read_shape(const config::Node& s) {
   const std::string& type = s.alternative();
   if (type == "solid") return {};  // given by the coupling (ImmersedBodies::set_surface)
   if (type == "file") {
-    return mesh::read_surface(relative_to(case_file, s.string("path")).string());
+    return mesh::read_surface(s.input_file("path").string());
   }
   if (type == "sphere") {
     return mesh::make_sphere_surface(vec3(s, "center"), s.real("radius"),
@@ -274,8 +269,7 @@ struct ImmersedBodies::Impl {
   }
 };
 
-ImmersedBodies::ImmersedBodies(const std::vector<config::Node>& bodies,
-                               const std::filesystem::path& case_file)
+ImmersedBodies::ImmersedBodies(const std::vector<config::Node>& bodies)
     : impl_(std::make_unique<Impl>()) {
   std::map<std::string, int> names;
   for (const auto& b : bodies) {
@@ -295,7 +289,7 @@ ImmersedBodies::ImmersedBodies(const std::vector<config::Node>& bodies,
                   "remove `thickness`, or make the body `kind: thin`");
     }
     const auto s = b.section("surface");
-    e.reference = read_shape(s, case_file);
+    e.reference = read_shape(s);
     e.where = b.where("surface");
     if (s.alternative() == "solid") {
       if (b.has("motion")) {
@@ -337,7 +331,7 @@ ImmersedBodies::ImmersedBodies(const std::vector<config::Node>& bodies,
           throw Error("the state times must increase", st.where("time"),
                       "list the states in increasing time");
         }
-        const auto surf = mesh::read_surface(relative_to(case_file, st.string("path")).string());
+        const auto surf = mesh::read_surface(st.input_file("path").string());
         if (surf.triangles != e.reference.triangles && !e.states.empty()) {
           throw Error(
               fmt::format("state '{}' has other triangles than the first state", st.string("path")),

@@ -38,7 +38,8 @@ class ImmersedBodies {
  public:
   /// Reads and checks the bodies (surfaces are loaded here); throws Error naming the
   /// file, line and field.
-  ImmersedBodies(const std::vector<config::Node>& bodies, const std::filesystem::path& case_file);
+  /// Relative surface paths are taken from the case file's folder (config::Node::input_file).
+  explicit ImmersedBodies(const std::vector<config::Node>& bodies);
   /// The ghost reconstruction (before attach(); default least-squares).
   void set_reconstruction(ib::Reconstruction r);
   /// Cut-cell (default) or staircase mass balance of the cut cells (before attach()).

@@ -46,7 +46,7 @@ std::vector<int> integer_list(const config::Node& n, const std::string& key) {
   return out;
 }
 
-mesh::VolumeMesh build_mesh(const config::Node& m, const std::filesystem::path& case_file) {
+mesh::VolumeMesh build_mesh(const config::Node& m) {
   const std::string& type = m.alternative();
   if (type == "plate") {
     mesh::PlateSpec s;
@@ -129,8 +129,7 @@ mesh::VolumeMesh build_mesh(const config::Node& m, const std::filesystem::path& 
                                      static_cast<int>(m.integer("nz")));
   }
   // file
-  std::filesystem::path path = m.string("path");
-  if (path.is_relative()) path = case_file.parent_path() / path;
+  const std::filesystem::path path = m.input_file("path");
   mesh::VolumeMesh mesh = mesh::read_mesh(path.string());
   static const std::map<std::string, double> scale = {
       {"m", 1.0}, {"cm", 1e-2}, {"mm", 1e-3}, {"um", 1e-6}};
@@ -469,7 +468,7 @@ SolidCase::SolidCase(const config::Node& solid, const std::filesystem::path& cas
       options_(std::move(options)),
       model_(std::make_unique<SolidModel>()) {
   SolidModel& model = *model_;
-  model.mesh = build_mesh(solid.section("mesh"), case_file_);
+  model.mesh = build_mesh(solid.section("mesh"));
   mesh::check_mesh(model.mesh, case_file_.string());
   add_sets(solid, model.mesh);
   const auto analysis = solid.section("analysis");
@@ -880,7 +879,7 @@ void SolidCase::open_outputs(double resume_time) {
   if (!options_.write_files) return;
   output_ = std::make_unique<Output>();
   output_->folder = output_folder_;
-  std::filesystem::create_directories(output_folder_);
+  io::create_folder(output_folder_);
   io::write_text_atomic(output_folder_ / "resolved.yaml",
                         "# resolved solid section (defaults filled in), written by valvesim\n" +
                             config::resolved_yaml(node_));

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# A preprocess run killed with kill -9 while it writes geometry/, and a staging folder left
+# by a process that ended, leave nothing that looks complete; the next run cleans up both
+# and writes the complete folder.
+#
+#   bash killed_run.sh VALVESIM PATIENT_DIR
+set -euo pipefail
+valvesim=$1
+patient=$2
+expected=(frame.yaml landmarks.mrk.json leaflets.vtp leaflets.vtu leaflets.msh lumen.vtp valve.h5)
+
+complete() {
+  for f in "${expected[@]}"; do [ -f "$patient/geometry/$f" ] || return 1; done
+}
+
+rm -rf "$patient"/geometry "$patient"/geometry.*
+# 1. A staging folder of a process that no longer runs, with a partial file in it.
+true &
+dead=$!
+wait "$dead"
+mkdir -p "$patient/geometry.tmp-$dead"
+echo "partial" > "$patient/geometry.tmp-$dead/frame.yaml"
+
+# 2. kill -9 as soon as the run starts writing (its staging folder appears).
+"$valvesim" --log-level warn preprocess "$patient" &
+pid=$!
+for _ in $(seq 1 1200); do
+  [ -d "$patient/geometry.tmp-$pid" ] && break
+  sleep 0.02
+done
+if kill -9 "$pid" 2>/dev/null; then
+  wait "$pid" || true
+  echo "killed_run: killed pid $pid while it wrote $patient/geometry.tmp-$pid"
+  if [ -e "$patient/geometry" ] && ! complete; then
+    echo "killed_run: FAIL: an incomplete geometry/ after kill -9" >&2
+    exit 1
+  fi
+else
+  wait "$pid"
+  echo "killed_run: the run ended before the kill (no staging window caught)"
+fi
+
+# 3. The same command again: complete geometry/, no staging folders left.
+"$valvesim" --log-level warn preprocess "$patient"
+if ! complete; then
+  echo "killed_run: FAIL: geometry/ incomplete after the rerun" >&2
+  exit 1
+fi
+left=$(find "$patient" -maxdepth 1 -name 'geometry.*')
+if [ -n "$left" ]; then
+  echo "killed_run: FAIL: left behind: $left" >&2
+  exit 1
+fi
+echo "killed_run: complete geometry/ after the rerun, no staging folder left"
