@@ -10,6 +10,8 @@ set -euo pipefail
 packages=(
   # build tools
   cmake g++ make pkg-config ccache
+  # the fuzz targets (fuzz/README.md): clang with libFuzzer and the sanitizer runtimes
+  clang libclang-rt-14-dev
   # libraries the code uses today
   libeigen3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev libcli11-dev nlohmann-json3-dev
   libopenmpi-dev openmpi-bin libhdf5-openmpi-dev libvtk9-dev libsuitesparse-dev

@@ -21,7 +21,7 @@ function(valvesim_fuzz_target name source corpus)
   # The first folder collects new inputs; the seeds stay read-only in the source tree.
   add_test(NAME fuzz.${name}
            COMMAND ${name} -max_total_time=${VALVESIM_FUZZ_SECONDS} -timeout=30 -rss_limit_mb=4096
-                   -max_len=65536 -print_final_stats=1
+                   -max_len=65536 -seed=1 -print_final_stats=1
                    -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/crash-${name}- ${work}
                    ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus})
   math(EXPR timeout "${VALVESIM_FUZZ_SECONDS} + 120")

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "common/core/error.hpp"
+#include "common/core/log.hpp"
 #include "common/io/atomic_file.hpp"
 #include "preprocess/patient_file.hpp"
 #include "preprocess/preprocess_stage.hpp"
@@ -16,6 +17,10 @@ int run_preprocess_command(const std::string& folder) {
                 "docs/patient-folder.md)");
   }
   const preprocess::PatientFile patient = preprocess::read_patient_file(folder);
+  // The log names the patient by the ID of patient.yaml only (never by metadata of the
+  // input files).
+  log::info("preprocess: patient '{}' ({}, {} leaflets) in {}", patient.id, patient.valve_type,
+            patient.leaflets.size(), folder);
   // Before the work: the stage's output must be writable as a folder.
   io::StagedFolder::check_target(std::filesystem::path(folder) / "geometry");
   const preprocess::PreprocessInput input = preprocess::load_patient_input(patient);

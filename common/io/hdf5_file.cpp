@@ -37,6 +37,11 @@ class Handle {
 
 void silence_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
+/// Sets an object-creation property list (file, group, dataset) to store no creation and
+/// modification times, so that the same content gives the same bytes (bitwise-reproducible
+/// results).
+void untimed(hid_t plist) { H5Pset_obj_track_times(plist, 0); }
+
 herr_t collect_error(unsigned /*n*/, const H5E_error2_t* err, void* client) {
   auto* messages = static_cast<std::vector<std::string>*>(client);
   if (err != nullptr && err->desc != nullptr && err->desc[0] != '\0') {
@@ -141,19 +146,32 @@ struct Hdf5File::Impl {
     }
   }
 
+  // Creates the groups above `p` that do not exist yet (untimed).
+  void make_parent_groups(const std::string& p) {
+    for (std::size_t k = p.find('/', 1); k != std::string::npos; k = p.find('/', k + 1)) {
+      const std::string g = p.substr(0, k);
+      if (exists(g)) continue;
+      Handle gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
+      untimed(gcpl.get());
+      Handle h(H5Gcreate2(file, g.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose);
+      if (!h.ok()) fail_hdf5(g, "create the group", kWriteFix);
+    }
+  }
+
   void write(const std::string& dataset, const void* data, hid_t file_type, hid_t mem_type,
              const std::vector<std::uint64_t>& dims) {
     const std::string p = normalize(dataset);
     check_can_create(p);
+    make_parent_groups(p);
     const std::vector<hsize_t> h = to_hsize(dims);
     Handle space(dims.empty() ? H5Screate(H5S_SCALAR)
                               : H5Screate_simple(static_cast<int>(h.size()), h.data(), nullptr),
                  H5Sclose);
     if (!space.ok()) fail_hdf5(p, "create a dataspace of shape " + dims_text(dims));
-    Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
-    H5Pset_create_intermediate_group(lcpl.get(), 1);
+    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    untimed(dcpl.get());
     Handle d(
-        H5Dcreate2(file, p.c_str(), file_type, space.get(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT),
+        H5Dcreate2(file, p.c_str(), file_type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
         H5Dclose);
     if (!d.ok()) fail_hdf5(p, "create the dataset", kWriteFix);
     if (product(dims) > 0 && H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
@@ -246,7 +264,9 @@ Hdf5File Hdf5File::create(const std::filesystem::path& path) {
   auto impl = std::make_unique<Impl>();
   impl->path = path;
   impl->temp.emplace(path);  // creates the folder, throws Error if it cannot
-  impl->file = H5Fcreate(impl->temp->temp_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+  untimed(fcpl.get());  // the root group
+  impl->file = H5Fcreate(impl->temp->temp_path().c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT);
   if (impl->file < 0) {
     const std::string reason = hdf5_reason();
     throw Error(
@@ -391,9 +411,10 @@ void Hdf5File::create_group(const std::string& group) {
     return;
   }
   i.check_can_create(p);
-  Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
-  H5Pset_create_intermediate_group(lcpl.get(), 1);
-  Handle g(H5Gcreate2(i.file, p.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  i.make_parent_groups(p);
+  Handle gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
+  untimed(gcpl.get());
+  Handle g(H5Gcreate2(i.file, p.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose);
   if (!g.ok()) i.fail_hdf5(p, "create the group", kWriteFix);
 }
 
@@ -427,9 +448,9 @@ void Hdf5File::append_row(const std::string& dataset, const std::vector<double>&
     Handle space(H5Screate_simple(2, dims, max_dims), H5Sclose);
     Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
     H5Pset_chunk(dcpl.get(), 2, chunk);
-    Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
-    H5Pset_create_intermediate_group(lcpl.get(), 1);
-    Handle d(H5Dcreate2(i.file, p.c_str(), H5T_IEEE_F64LE, space.get(), lcpl.get(), dcpl.get(),
+    untimed(dcpl.get());
+    i.make_parent_groups(p);
+    Handle d(H5Dcreate2(i.file, p.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, dcpl.get(),
                         H5P_DEFAULT),
              H5Dclose);
     if (!d.ok()) i.fail_hdf5(p, "create the time-series dataset", kWriteFix);

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "common/core/error.hpp"
@@ -92,27 +93,45 @@ std::size_t ply_type_size(const std::string& type) {
   return it == sizes.end() ? 0 : it->second;
 }
 
-/// Why CGAL could not read a PLY file, as precisely as the file allows: an empty file, not
-/// PLY at all, a header without end_header, no x/y/z, fewer vertices than announced, and
-/// for ascii files the first line whose values are missing, not numbers or not finite.
-Error ply_read_error(const std::filesystem::path& path) {
+/// What the PLY header says about the vertices, checked before CGAL sees the file (CGAL's
+/// reader trusts the header: a property before any element, for one, is undefined
+/// behaviour there).
+struct PlyHeader {
+  std::string format;          ///< ascii, binary_little_endian or binary_big_endian
+  long long vertices = 0;      ///< count announced by `element vertex N`
+  std::size_t properties = 0;  ///< vertex properties
+  std::size_t record = 0;      ///< bytes of one binary vertex (without list properties)
+  bool listed = false;         ///< the vertex has a list property
+  bool vertex_first = false;   ///< the vertex element is the file's first element
+  int lines = 0;               ///< header lines, end_header included
+  std::streamoff body = 0;     ///< byte offset of the data after end_header
+  std::string vertex_only;     ///< a header with the format and the vertex element only
+};
+
+/// Reads and checks the header: "ply", a known format, elements with counts, properties of
+/// known types inside an element, end_header, a vertex element with x, y and z, and no more
+/// vertices than the file's size can hold. @throws Error naming the file (and the line).
+PlyHeader read_ply_header(const std::filesystem::path& path) {
   const std::string fix = "export the cloud again as PLY with vertex properties x, y, z";
   std::ifstream in(path, std::ios::binary);
   std::string line;
-  if (!std::getline(in, line)) return Error("the file is empty", file_context(path), fix);
+  if (!std::getline(in, line)) throw Error("the file is empty", file_context(path), fix);
   if (!line.empty() && line.back() == '\r') line.pop_back();
   if (line != "ply") {
-    return Error("does not start with the line 'ply': not a PLY file (another format, or damaged)",
-                 file_context(path), fix);
+    throw Error("does not start with the line 'ply': not a PLY file (another format, or damaged)",
+                file_context(path), fix);
   }
-  std::string format;
-  long vertices = -1;
-  bool in_vertex = false, listed = false, has_xyz[3] = {false, false, false};
-  std::size_t record = 0, properties = 0;
-  int line_number = 1;
-  bool header_done = false;
+  PlyHeader h;
+  h.lines = 1;
+  bool header_done = false, in_vertex = false, any_element = false, found_vertex = false;
+  bool has_xyz[3] = {false, false, false};
+  std::string coordinate_type;
+  std::set<std::string> vertex_names;
+  const auto bad_line = [&](const std::string& what) {
+    return Error(what, file_context(path, "", line, h.lines), fix);
+  };
   while (std::getline(in, line)) {
-    ++line_number;
+    ++h.lines;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     std::istringstream words(line);
     std::string word;
@@ -122,36 +141,127 @@ Error ply_read_error(const std::filesystem::path& path) {
       break;
     }
     if (word == "format") {
-      words >> format;
+      h.vertex_only += line + "\n";
+      words >> h.format;
+      if (h.format != "ascii" && h.format != "binary_little_endian" &&
+          h.format != "binary_big_endian") {
+        throw bad_line("unknown PLY format '" + h.format + "'");
+      }
     } else if (word == "element") {
       std::string name;
-      words >> name;
+      long long count = -1;
+      if (!(words >> name >> count) || count < 0) {
+        throw bad_line("an element line needs a name and a count");
+      }
       in_vertex = name == "vertex";
-      if (in_vertex) words >> vertices;
-    } else if (word == "property" && in_vertex) {
+      if (in_vertex) {
+        if (found_vertex) throw bad_line("a second vertex element");
+        found_vertex = true;
+        h.vertex_first = !any_element;
+        h.vertices = count;
+        h.vertex_only += line + "\n";
+      }
+      any_element = true;
+    } else if (word == "property") {
+      if (!any_element) throw bad_line("a property before any element");
       std::string type, name;
-      words >> type >> name;
-      if (type == "list") listed = true;
-      ++properties;
-      record += ply_type_size(type);
-      for (int k = 0; k < 3; ++k) has_xyz[k] = has_xyz[k] || name == std::string(1, "xyz"[k]);
+      if (!(words >> type >> name)) throw bad_line("a property line needs a type and a name");
+      if (type == "list") {
+        std::string item_type;
+        if (ply_type_size(name) == 0 || !(words >> item_type >> name) ||
+            ply_type_size(item_type) == 0) {
+          throw bad_line("a list property needs a known count type, item type and a name");
+        }
+        if (in_vertex) h.listed = true;
+      } else if (ply_type_size(type) == 0) {
+        throw bad_line("unknown property type '" + type + "'");
+      }
+      if (in_vertex) {
+        // CGAL reads coordinates and normals as floating point only.
+        static const std::set<std::string> real_valued = {"x", "y", "z", "nx", "ny", "nz"};
+        if (real_valued.count(name) && type != "float" && type != "double" && type != "float32" &&
+            type != "float64") {
+          throw bad_line("the vertex property '" + name + "' is of type '" + type +
+                         "'; coordinates and normals must be float or double");
+        }
+        // CGAL reads x, y and z (and nx, ny, nz) all as the type of the float ones.
+        if (real_valued.count(name)) {
+          const std::string real = (type == "float" || type == "float32") ? "float" : "double";
+          if (coordinate_type.empty()) coordinate_type = real;
+          if (real != coordinate_type) {
+            throw bad_line("the vertex property '" + name + "' is " + real +
+                           ", other coordinates are " + coordinate_type +
+                           "; give x, y, z (and nx, ny, nz) one type");
+          }
+        }
+        if (!vertex_names.insert(name).second) {
+          throw bad_line("the vertex has two properties named '" + name + "'");
+        }
+        h.vertex_only += line + "\n";
+        ++h.properties;
+        h.record += ply_type_size(type);
+        for (int k = 0; k < 3; ++k) has_xyz[k] = has_xyz[k] || name == std::string(1, "xyz"[k]);
+      }
+    } else if (word != "comment" && word != "obj_info" && !word.empty()) {
+      throw bad_line("unknown header keyword '" + word + "'");
     }
   }
   if (!header_done) {
-    return Error("the header has no end_header line (truncated, or not a PLY file)",
-                 file_context(path), fix);
+    throw Error("the header has no end_header line (truncated, or not a PLY file)",
+                file_context(path), fix);
   }
-  if (vertices <= 0) {
-    return Error("the header declares no vertices ('element vertex N' missing or N = 0)",
-                 file_context(path), fix);
+  if (h.format.empty()) throw Error("the header has no format line", file_context(path), fix);
+  if (!found_vertex || h.vertices == 0) {
+    throw Error("the header declares no vertices ('element vertex N' missing or N = 0)",
+                file_context(path), fix);
   }
   if (!has_xyz[0] || !has_xyz[1] || !has_xyz[2]) {
-    return Error("the vertices have no x, y and z properties", file_context(path), fix);
+    throw Error("the vertices have no x, y and z properties", file_context(path), fix);
   }
-  if (format == "ascii" && !listed) {
-    for (long v = 0; v < vertices; ++v) {
+  if (!h.vertex_first || h.listed) {
+    throw Error(std::string(h.listed ? "the vertex element has a list property"
+                                     : "the vertex element is not the file's first element") +
+                    "; valvesim reads PLY point clouds whose first element is the vertex "
+                    "element with scalar properties",
+                file_context(path),
+                "export the points only (no faces), e.g. with MeshLab or ParaView, as PLY");
+  }
+  h.vertex_only = "ply\n" + h.vertex_only + "end_header\n";
+  h.body = in.tellg();
+  in.seekg(0, std::ios::end);
+  const long long bytes = static_cast<long long>(in.tellg() - h.body);
+  // Each vertex takes at least a value and a separator per property (ascii), or its
+  // record (binary).
+  const long long least = h.format == "ascii" ? 2 * static_cast<long long>(h.properties)
+                                              : static_cast<long long>(h.record);
+  if (h.vertices > bytes / std::max(1LL, least)) {
+    if (h.format != "ascii" && !h.listed && h.vertex_first) {
+      throw Error("the header announces " + std::to_string(h.vertices) + " vertices of " +
+                      std::to_string(h.record) + " bytes each, but " + std::to_string(bytes) +
+                      " bytes follow the header (truncated)",
+                  file_context(path), fix);
+    }
+    throw Error("the header announces " + std::to_string(h.vertices) + " vertices, more than the " +
+                    std::to_string(bytes) +
+                    " bytes after it can hold (truncated, or a wrong count)",
+                file_context(path), fix);
+  }
+  return h;
+}
+
+/// Why CGAL could not read a PLY file whose header is sound: for an ascii file the first
+/// vertex line whose values are missing, not numbers or not finite, or the end of the file
+/// before the last vertex.
+Error ply_body_error(const std::filesystem::path& path, const PlyHeader& h) {
+  const std::string fix = "export the cloud again as PLY with vertex properties x, y, z";
+  if (h.format == "ascii" && !h.listed && h.vertex_first) {
+    std::ifstream in(path, std::ios::binary);
+    in.seekg(h.body);
+    std::string line;
+    int line_number = h.lines;
+    for (long long v = 0; v < h.vertices; ++v) {
       if (!std::getline(in, line)) {
-        return Error("the header announces " + std::to_string(vertices) +
+        return Error("the header announces " + std::to_string(h.vertices) +
                          " vertices, but the file ends after " + std::to_string(v) + " (truncated)",
                      file_context(path), fix);
       }
@@ -172,35 +282,44 @@ Error ply_read_error(const std::filesystem::path& path) {
         }
         ++count;
       }
-      if (count < properties && in.peek() == std::char_traits<char>::eof()) {
+      if (count < h.properties && in.peek() == std::char_traits<char>::eof()) {
         return Error("the file ends inside vertex " + std::to_string(v + 1) + " of the " +
-                         std::to_string(vertices) + " the header announces (truncated)",
+                         std::to_string(h.vertices) + " the header announces (truncated)",
                      file_context(path, "", line, line_number), fix);
       }
-      if (count < properties) {
+      if (count != h.properties) {
         return Error("has " + std::to_string(count) + " values, the vertex has " +
-                         std::to_string(properties) + " properties",
+                         std::to_string(h.properties) + " properties",
                      file_context(path, "", line, line_number), "fix or remove this vertex");
       }
     }
-  } else if (format.rfind("binary", 0) == 0 && !listed && record > 0) {
-    const auto begin = in.tellg();
-    in.seekg(0, std::ios::end);
-    const auto bytes = static_cast<long long>(in.tellg() - begin);
-    const auto need = static_cast<long long>(record) * vertices;
-    if (bytes < need) {
-      return Error("the header announces " + std::to_string(vertices) + " vertices of " +
-                       std::to_string(record) + " bytes (" + std::to_string(need) +
-                       " bytes), but " + std::to_string(bytes) + " follow the header (truncated)",
-                   file_context(path), fix);
-    }
   }
-  return Error("is not a readable PLY point cloud", file_context(path), fix);
+  return Error("is not a readable PLY point cloud (damaged data after the header)",
+               file_context(path), fix);
 }
 
 LabelledPointCloud read_ply(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error("cannot open the point-cloud file", file_context(path), "check the path");
+  const PlyHeader header = read_ply_header(path);
+  // CGAL sees the vertices only: the checked header of the vertex element and its data (a
+  // binary file: the vertices' records; ascii: their lines). Other elements (faces, with
+  // list counts CGAL would trust) are not read.
+  std::string vertices = header.vertex_only;
+  in.seekg(header.body);
+  if (header.format == "ascii") {
+    std::string line;
+    for (long long v = 0; v < header.vertices && std::getline(in, line); ++v) {
+      vertices += line + "\n";
+    }
+  } else {
+    const auto bytes = static_cast<std::size_t>(header.vertices) * header.record;
+    const std::size_t start = vertices.size();
+    vertices.resize(start + bytes);
+    in.read(vertices.data() + start, static_cast<std::streamsize>(bytes));
+    vertices.resize(start + static_cast<std::size_t>(in.gcount()));
+  }
+  std::istringstream vertex_stream(vertices, std::ios::binary);
   PointSet set;
   bool read = false;
   {
@@ -208,14 +327,13 @@ LabelledPointCloud read_ply(const std::filesystem::path& path) {
     std::ostringstream cgal_messages;
     std::streambuf* const cerr = std::cerr.rdbuf(cgal_messages.rdbuf());
     try {
-      read = CGAL::IO::read_PLY(in, set);
-    } catch (...) {
-      std::cerr.rdbuf(cerr);
-      throw;
+      read = CGAL::IO::read_PLY(vertex_stream, set);
+    } catch (const std::exception&) {
+      read = false;  // CGAL's own checks (assertions, sizes) on data it cannot read
     }
     std::cerr.rdbuf(cerr);
   }
-  if (!read || set.size() == 0) throw ply_read_error(path);
+  if (!read || set.size() == 0) throw ply_body_error(path, header);
   LabelledPointCloud cloud;
   cloud.points.resize(3, static_cast<Eigen::Index>(set.size()));
   Eigen::Index i = 0;
@@ -309,7 +427,7 @@ LabelledPointCloud read_csv(const std::filesystem::path& path) {
       const std::string& w = words[static_cast<std::size_t>(column[3])];
       char* end = nullptr;
       const double label = std::strtod(w.c_str(), &end);
-      if (end == w.c_str() || *end != '\0' || label != std::floor(label)) {
+      if (end == w.c_str() || *end != '\0' || label != std::floor(label) || std::abs(label) > 1e9) {
         throw Error("expects an integer label, found '" + w + "'",
                     file_context(path, "label", line, line_number), "fix this line");
       }

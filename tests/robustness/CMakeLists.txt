@@ -6,6 +6,7 @@
 # temporary leftover) is there afterwards.
 set(expect ${PROJECT_SOURCE_DIR}/tests/pipeline/expect.cmake)
 set(in ${CMAKE_CURRENT_BINARY_DIR}/inputs)
+find_program(VALVESIM_MPIEXEC NAMES mpiexec mpirun REQUIRED)
 
 add_test(NAME robustness.make_inputs
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/make_inputs.sh ${in} ${PROJECT_SOURCE_DIR})
@@ -42,7 +43,7 @@ endfunction()
 bad_patient(ply-empty "ply-empty/pointcloud/points.ply: the file is empty" "Fix: export the cloud again")
 bad_patient(ply-truncated "points.ply:[0-9]+: .*the file ends inside vertex [0-9]+ of the 17089 the header announces \\(truncated\\)")
 bad_patient(ply-garbage "points.ply: does not start with the line 'ply': not a PLY file")
-bad_patient(ply-binary-body "points.ply: the header announces 17089 vertices of 28 bytes \\(478492 bytes\\), but 1000 follow the header \\(truncated\\)")
+bad_patient(ply-binary-body "points.ply: the header announces 17089 vertices of 28 bytes each, but 1000 bytes follow the header \\(truncated\\)")
 bad_patient(ply-nan "points.ply:30: .*has a non-finite value 'nan'" "Fix: fix or remove this vertex")
 bad_patient(ply-inf "points.ply:30: .*has a non-finite value 'inf'")
 bad_patient(ply-no-label "points.ply: has no label property or column, but patient.yaml lists labels"
@@ -163,3 +164,31 @@ add_test(NAME robustness.killed-preprocess
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/killed_run.sh $<TARGET_FILE:valvesim> ${in}/killed)
 set_tests_properties(robustness.killed-preprocess PROPERTIES LABELS robustness FIXTURES_REQUIRED bad_inputs
                                                              TIMEOUT 300)
+
+# --- determinism ---------------------------------------------------------------------------
+# The same input on the same rank count gives bitwise identical results (determinism.sh
+# says what is left out: wall times and the STEP header's date): preprocess and the coupled
+# FSI example on 1 rank, and the FSI example on 2 ranks (label mpi).
+add_test(NAME robustness.determinism
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/determinism.sh $<TARGET_FILE:valvesim>
+                 ${PROJECT_SOURCE_DIR}/data/patients/synthetic-bhv
+                 ${PROJECT_SOURCE_DIR}/data/examples/flexible-plate-duct.yaml
+                 ${CMAKE_CURRENT_BINARY_DIR}/determinism)
+set_tests_properties(robustness.determinism PROPERTIES LABELS robustness TIMEOUT 300)
+add_test(NAME robustness.determinism-2-ranks
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/determinism.sh $<TARGET_FILE:valvesim>
+                 ${PROJECT_SOURCE_DIR}/data/patients/synthetic-bhv
+                 ${PROJECT_SOURCE_DIR}/data/examples/flexible-plate-duct.yaml
+                 ${CMAKE_CURRENT_BINARY_DIR}/determinism-2-ranks ${VALVESIM_MPIEXEC} 2)
+set_tests_properties(robustness.determinism-2-ranks PROPERTIES LABELS "robustness;mpi" TIMEOUT 300
+  ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+
+# --- privacy -------------------------------------------------------------------------------
+# Identifying metadata of the input (PLY comments and obj_info naming a patient, a birth date
+# and a hospital) reaches neither the log nor any output file; the patient ID of
+# patient.yaml does (privacy.cmake).
+add_test(NAME robustness.privacy
+         COMMAND ${CMAKE_COMMAND} -DVALVESIM=$<TARGET_FILE:valvesim> -DPATIENT=${in}/privacy
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/privacy.cmake)
+set_tests_properties(robustness.privacy PROPERTIES LABELS robustness FIXTURES_REQUIRED bad_inputs
+                                                    TIMEOUT 300)

@@ -100,6 +100,11 @@ printf '{"markups": [{"type": "Fiducial", "controlPoints": [{"label": "commissur
 patient geometry-is-a-file; : > geometry-is-a-file/geometry
 # a valid patient, run under a file-size limit (the disk-full test)
 patient disk-full
+# a valid patient whose cloud carries identifying metadata (PLY comments, obj_info): the
+# privacy test checks that none of it reaches the outputs or the log
+patient privacy
+awk 'NR == 2 {print; print "comment PatientName: Doe^Jane^Q"; print "comment PatientBirthDate: 19500101";
+     print "obj_info InstitutionName: St Elsewhere Hospital"; next} {print}' "$ply" > privacy/pointcloud/points.ply
 # a valid patient for the killed-run test (killed_run.sh)
 patient killed
 
