@@ -3,6 +3,7 @@
 # two HDF5 flavours on Debian must never meet in one translation unit of ours).
 add_library(valvesim_io
   atomic_file.cpp
+  checksum.cpp
   csv_writer.cpp
   hdf5_file.cpp
   pvd_writer.cpp

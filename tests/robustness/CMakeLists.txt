@@ -130,6 +130,13 @@ bad_input(body-not-watertight
                  "-DMATCH_2=close the surface" "-DABSENT=${cases}/out-open"
           ARGS case ${cases}/open-body.yaml --output ${cases}/out-open)
 
+# A flow that blows up stops at the step its CFL number passes 10, naming the time step and
+# the intact checkpoint to continue from.
+bad_input(flow-blow-up
+          EXPECT "-DMATCH_1=blow-up.yaml:20: field 'fluid.time.time_step' = 2.0: the flow is blowing up: CFL [0-9.]+ at step [0-9]+"
+                 "-DMATCH_2=lower time.time_step" "-DMATCH_3=the last checkpoint, .*checkpoint.h5 \\(t = [0-9.]+ s\\), is intact"
+          ARGS case ${cases}/blow-up.yaml --set n=16 --set nu=1e-5 --set end_time=200 --output ${cases}/out-blow-up)
+
 # --- output and file system ----------------------------------------------------------------
 bad_input(output-under-a-file
           EXPECT "-DMATCH_1=cannot create output folder '.*shear.yaml/out': Not a directory"
@@ -192,3 +199,13 @@ add_test(NAME robustness.privacy
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/privacy.cmake)
 set_tests_properties(robustness.privacy PROPERTIES LABELS robustness FIXTURES_REQUIRED bad_inputs
                                                     TIMEOUT 300)
+
+# --- checkpoints ---------------------------------------------------------------------------
+# A damaged checkpoint is detected by its checksums and the previous one used; the restarted
+# run equals the uninterrupted one bitwise (checkpoint_fallback.cmake).
+add_test(NAME robustness.checkpoint-fallback
+         COMMAND ${CMAKE_COMMAND} -DVALVESIM=$<TARGET_FILE:valvesim>
+                 -DCASE=${PROJECT_SOURCE_DIR}/data/examples/flexible-plate-duct.yaml
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/checkpoint-fallback
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_fallback.cmake)
+set_tests_properties(robustness.checkpoint-fallback PROPERTIES LABELS robustness TIMEOUT 300)

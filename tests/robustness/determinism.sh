@@ -5,7 +5,8 @@
 # of the comparison are only what measures the run rather than the result: the per-step
 # seconds in geometry/frame.yaml and the three wall-time columns of coupling.csv, the date
 # OpenCASCADE writes into valve.step's header, and the HDF5 files (the fluid fields are
-# written by PETSc's HDF5 viewer, which stores object times; coupling.h5 holds the wall times).
+# written by PETSc's HDF5 viewer, which stores object times; coupling.h5 holds the wall times)
+# with the checksum manifests of the checkpoints.
 #
 #   bash determinism.sh VALVESIM PATIENT_DIR CASE_FILE WORK [MPIEXEC NP]
 set -euo pipefail
@@ -63,7 +64,7 @@ for run in 1 2; do
 done
 while read -r f; do
   case $f in
-    *.h5) ;;
+    *.h5 | *.checksums) ;;  # the checksums are those of the HDF5 checkpoints
     ./coupling.csv) same "$work/case1/$f" "$work/case2/$f" drop_wall_columns ;;
     *) same "$work/case1/$f" "$work/case2/$f" ;;
   esac

@@ -121,6 +121,9 @@ sed 's/mesh: {type: plate, .*}/mesh: {type: file, path: nosuch.msh}/' "$shear" >
 sed 's/mesh: {type: plate, .*}/mesh: {type: file, path: truncated.msh}/' "$shear" > cases/mesh-truncated.yaml
 printf '$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 8 1 8\n3 1 0 8\n1\n2\n3\n' > cases/truncated.msh
 cp "$shear" cases/shear.yaml
+# a lid-driven cavity at a fixed time step far beyond the convective limit: it blows up
+sed 's/    cfl: 0.5/    time_step: 2.0/; /initial_time_step/d; s/^  output:/  output:\n    checkpoint_interval: 10/' \
+  "$src/data/verify/fluid/lid-driven-cavity.yaml" > cases/blow-up.yaml
 # a closed body whose STL has a hole (one triangle of a tetrahedron missing)
 cat > cases/open-body.stl <<'STL'
 solid open

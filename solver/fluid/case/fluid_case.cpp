@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <limits>
 
 #include "common/config/describe.hpp"
@@ -11,6 +12,7 @@
 #include "common/core/expression.hpp"
 #include "common/core/log.hpp"
 #include "common/io/atomic_file.hpp"
+#include "common/io/checksum.hpp"
 #include "common/io/csv_writer.hpp"
 #include "common/io/xdmf_writer.hpp"
 #include "solver/fluid/boundary/profile_table.hpp"
@@ -61,6 +63,82 @@ VectorField vector_formula(const config::Node& n, const char* a, const char* b, 
                            ez(x[0], x[1], x[2], t));
   };
 }
+
+// Checkpoints: "<stem>.h5" (the fluid), companions "<stem>.<part>.h5" (the coupled state),
+// the manifest "<stem>.checksums"; the one before is "<stem>.previous.*".
+std::filesystem::path checkpoint_manifest(const std::filesystem::path& ckpt) {
+  return ckpt.parent_path() / (ckpt.stem().string() + ".checksums");
+}
+std::filesystem::path previous_checkpoint(const std::filesystem::path& ckpt) {
+  return ckpt.parent_path() / (ckpt.stem().string() + ".previous.h5");
+}
+
+// Keeps the current checkpoint as the previous one: renames the files its manifest lists and
+// the manifest (with the new names). Without a manifest there is nothing to keep.
+void rotate_checkpoint(const std::filesystem::path& ckpt) {
+  namespace fs = std::filesystem;
+  const fs::path manifest = checkpoint_manifest(ckpt);
+  std::error_code ec;
+  if (!fs::exists(manifest, ec)) return;
+  const std::string from = ckpt.stem().string() + ".", to = ckpt.stem().string() + ".previous.";
+  std::ifstream in(manifest);
+  std::string line, text;
+  while (std::getline(in, line)) {
+    const auto at = line.rfind(' ');
+    if (at == std::string::npos) continue;
+    const std::string name = line.substr(at + 1);
+    if (name.rfind(from, 0) != 0) continue;
+    const std::string renamed = to + name.substr(from.size());
+    fs::rename(ckpt.parent_path() / name, ckpt.parent_path() / renamed, ec);
+    if (ec) return;  // keep what is there; the new checkpoint replaces it
+    text += line.substr(0, at + 1) + renamed + "\n";
+  }
+  in.close();
+  io::write_text_atomic(checkpoint_manifest(previous_checkpoint(ckpt)), text);
+  fs::remove(manifest, ec);
+}
+
+// The checkpoint to restart from: `ckpt` when its manifest verifies; else the previous
+// checkpoint when that one verifies (`ckpt` damaged, or without a manifest because the run
+// stopped while writing it); `ckpt` unverified when neither has a manifest (written before
+// checksums were added); else an error naming what is damaged.
+std::filesystem::path verified_checkpoint(const std::filesystem::path& ckpt,
+                                          const ErrorContext& where) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path manifest = checkpoint_manifest(ckpt);
+  const fs::path previous = previous_checkpoint(ckpt);
+  const fs::path previous_manifest = checkpoint_manifest(previous);
+  const bool has_previous = fs::exists(previous_manifest, ec);
+  std::string damage;
+  if (fs::exists(manifest, ec)) {
+    damage = io::verify_checksums(manifest);
+    if (damage.empty()) {
+      log::info("fluid: checkpoint {} verified ({})", ckpt.string(), manifest.filename().string());
+      return ckpt;
+    }
+  } else if (!has_previous) {
+    if (fs::exists(ckpt, ec)) {
+      log::warn("fluid: {} has no checksum manifest ({}); restarting without verifying it",
+                ckpt.string(), manifest.filename().string());
+    }
+    return ckpt;
+  } else {
+    damage = "no " + manifest.filename().string() + ": the run stopped while writing it";
+  }
+  if (has_previous && io::verify_checksums(previous_manifest).empty()) {
+    log::warn("fluid: checkpoint {} is damaged ({}); continuing from the previous checkpoint {}",
+              ckpt.string(), damage, previous.string());
+    return previous;
+  }
+  throw Error(fmt::format("the checkpoint {} is damaged ({}) and there is no intact previous "
+                          "checkpoint ({})",
+                          ckpt.string(), damage, previous.filename().string()),
+              where, "restart from another checkpoint, or run the case from the start");
+}
+
+// A step whose CFL number exceeds this is taken as a blow-up (docs/robustness.md).
+constexpr double kBlowUpCfl = 10.0;
 
 std::filesystem::path relative_to(const std::filesystem::path& case_file, const std::string& p) {
   const std::filesystem::path path(p);
@@ -314,7 +392,8 @@ void FluidCase::run(CoupledStep* coupled) {
     bodies_->attach(s, 0.0);
     s.initialize(0.0);
   } else {
-    const auto path = relative_to(case_file_, restart);
+    const auto path =
+        verified_checkpoint(relative_to(case_file_, restart), node_.where("restart_from"));
     std::vector<std::string> keys;
     for (const auto& wk : windkessels_) {
       keys.push_back(std::string("windkessel_pc_") + kSides[wk->side]);
@@ -456,16 +535,35 @@ void FluidCase::run(CoupledStep* coupled) {
       outputs_->xdmf->add_step(st);
     }
   };
+  double last_checkpoint_time = -1;
+  bool warned_cfl = false;
+  // Appended to the fix of an error that stops the run.
+  auto resume_hint = [&]() {
+    return last_checkpoint_time >= 0
+               ? fmt::format(
+                     "; the last checkpoint, {} (t = {:.6g} s), is intact: continue "
+                     "from it with restart_from after the change",
+                     (output_folder_ / "checkpoint.h5").string(), last_checkpoint_time)
+               : std::string("; this run wrote no checkpoint yet (output.checkpoint_interval)");
+  };
   auto write_checkpoint = [&]() {
-    if (!files) return;
+    if (!files || s.time() == last_checkpoint_time) return;  // this state is saved already
+    last_checkpoint_time = s.time();
     std::vector<std::pair<std::string, double>> extras;
     for (const auto& wk : windkessels_) {
       extras.emplace_back(std::string("windkessel_pc_") + kSides[wk->side],
                           wk->model.save_state()[0]);
       extras.emplace_back(std::string("windkessel_flow_") + kSides[wk->side], wk->flow);
     }
-    s.write_checkpoint(output_folder_ / "checkpoint.h5", extras);
-    if (coupled) coupled->write_checkpoint(output_folder_ / "checkpoint.h5");
+    const auto ckpt = output_folder_ / "checkpoint.h5";
+    if (root) rotate_checkpoint(ckpt);  // before the collective write below begins
+    s.write_checkpoint(ckpt, extras);
+    std::vector<std::filesystem::path> written = {ckpt};
+    if (coupled) {
+      for (const auto& f : coupled->write_checkpoint(ckpt)) written.push_back(f);
+    }
+    // The manifest last: a checkpoint without one is incomplete.
+    if (root) io::write_checksums(checkpoint_manifest(ckpt), written);
   };
   if (restart.empty()) {
     record();
@@ -516,7 +614,34 @@ void FluidCase::run(CoupledStep* coupled) {
     for (auto& pf : pressure_formulas_)
       s.boundary(Side(pf->side)).pressure = pf->pressure(0, 0, 0, s.time() + dt);
     bodies_->advance(s, s.time() + dt);
-    last_ = coupled ? coupled->step(dt) : s.step(dt);
+    try {
+      last_ = coupled ? coupled->step(dt) : s.step(dt);
+    } catch (const Error& e) {
+      // The step failed (non-finite flow, the coupling or the solid gave up): say where the
+      // run can continue from. The failed step wrote nothing.
+      throw Error(e.problem(), e.where(),
+                  e.fix().empty() ? resume_hint().substr(2) : e.fix() + resume_hint());
+    }
+    // A CFL number far beyond AB2's stability limit (~0.5-0.7) is a blow-up under way: stop
+    // before the flow turns non-finite, while the last checkpoint is the last good state.
+    if (last_.cfl > kBlowUpCfl) {
+      throw Error(fmt::format("the flow is blowing up: CFL {:.3g} at step {} (t = {:.6g} s); "
+                              "Adams-Bashforth convection is stable to CFL ~0.5-0.7",
+                              last_.cfl, s.step_count(), s.time()),
+                  fixed_dt > 0 ? time.where("time_step") : time.where("cfl"),
+                  (fixed_dt > 0 ? std::string("lower time.time_step or let time.cfl set the step")
+                                : std::string("lower time.cfl or time.max_time_step")) +
+                      ", refine the grid where the flow is fast, or check the inflow" +
+                      resume_hint());
+    }
+    if (last_.cfl > 1 && !warned_cfl) {
+      warned_cfl = true;
+      log::warn(
+          "fluid: CFL {:.3g} at step {} (t = {:.6g} s) is above 1; Adams-Bashforth "
+          "convection is stable to ~0.5-0.7: expect the flow to blow up unless the step "
+          "is lowered",
+          last_.cfl, s.step_count(), s.time());
+    }
     dt_prev = dt;
     for (auto& wk : windkessels_) {
       const double q = s.outflow(Side(wk->side));

@@ -52,7 +52,10 @@ class CoupledStep {
   virtual std::string progress() const = 0;
   /// Beside the fluid's fields and checkpoint.
   virtual void write_fields() = 0;
-  virtual void write_checkpoint(const std::filesystem::path& fluid_checkpoint) = 0;
+  /// Writes the coupled state beside `fluid_checkpoint`; returns the files it wrote (on the
+  /// rank that wrote them; empty elsewhere) for the checkpoint's checksum manifest.
+  virtual std::vector<std::filesystem::path> write_checkpoint(
+      const std::filesystem::path& fluid_checkpoint) = 0;
   /// End of the run: summaries, files closed.
   virtual void finish() = 0;
 };

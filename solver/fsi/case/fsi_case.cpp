@@ -287,7 +287,8 @@ struct FsiCase::Impl final : fluid::CoupledStep {
   int max_cutbacks = 4;
   std::string progress() const override;
   void write_fields() override { solid->write_pending_fields(); }
-  void write_checkpoint(const std::filesystem::path& fluid_ckpt) override;
+  std::vector<std::filesystem::path> write_checkpoint(
+      const std::filesystem::path& fluid_ckpt) override;
   void finish() override;
   void open_tables();
 };
@@ -680,8 +681,9 @@ std::string FsiCase::Impl::progress() const {
                      s.residuals.empty() ? 0.0 : s.residuals.back(), s.force.norm());
 }
 
-void FsiCase::Impl::write_checkpoint(const std::filesystem::path& fluid_ckpt) {
-  if (!options.write_files || !root) return;
+std::vector<std::filesystem::path> FsiCase::Impl::write_checkpoint(
+    const std::filesystem::path& fluid_ckpt) {
+  if (!options.write_files || !root) return {};
   const fluid::FluidSolver& s = fluid->solver();
   const solid::SolidState& state = solid->mutable_state();
   auto h5 = io::Hdf5File::create(coupled_checkpoint(fluid_ckpt));
@@ -737,6 +739,7 @@ void FsiCase::Impl::write_checkpoint(const std::filesystem::path& fluid_ckpt) {
   h5.write("/statistics/steps", flatten(rows), {rows.size(), step_columns().size()});
   h5.write("/statistics/history", flatten(hist), {hist.size(), history_columns().size()});
   h5.close();
+  return {coupled_checkpoint(fluid_ckpt)};
 }
 
 void FsiCase::Impl::finish() {

@@ -2,6 +2,7 @@
 # with VTK's own XML parser (an independent reader, not our hand-written one).
 add_executable(test_io
   atomic_file_test.cpp
+  checksum_test.cpp
   csv_writer_test.cpp
   hdf5_file_test.cpp
   pvd_writer_test.cpp
