@@ -69,6 +69,11 @@ target_link_libraries(valvesim::suitesparse INTERFACE ${UMFPACK_LIBRARY} ${CHOLM
 find_package(CGAL 5.5 QUIET)
 valvesim_require(CGAL_FOUND "CGAL 5.5 (computational geometry)" libcgal-dev)
 
+# Boost (header-only parts: Boost.Math's distributions for the cohort statistics in
+# postprocess/cohort); Debian's libboost-dev comes with libcgal-dev.
+find_package(Boost 1.74 QUIET)
+valvesim_require(Boost_FOUND "Boost 1.74 headers (Boost.Math)" libboost-dev)
+
 # gmsh has no CMake config in Debian: header + library as an imported target.
 find_path(GMSH_INCLUDE_DIR gmsh.h)
 find_library(GMSH_LIBRARY gmsh)

@@ -23,6 +23,8 @@ packages=(
   # install now. petsc-dev prints "update-alternatives: error: no alternatives for petsc"
   # while installing; that message is harmless (the install succeeds).
   libcgal-dev petsc-dev libhypre-dev
+  # Boost.Math (header-only) for the cohort statistics; also a dependency of libcgal-dev
+  libboost-dev
 )
 
 check_only=false

@@ -1,7 +1,9 @@
 # valvesim_postprocess: valve metrics (orifice area and shape, EOA, Reynolds number, events
-# in time series, leaflet stress by region) and the reports' SVG plots; the report and
-# cohort writers follow (issues 7-8). No MPI; metrics/ does no I/O.
+# in time series, leaflet stress by region), cohort statistics (group summaries with
+# confidence intervals, Mann-Whitney U) and the reports' SVG plots; the report and cohort
+# writers follow (issues 7-8). No MPI; metrics/ and cohort/ do no I/O.
 add_library(valvesim_postprocess
+  cohort/statistics.cpp
   metrics/flow_metrics.cpp
   metrics/jet.cpp
   metrics/leaflet_stress.cpp
@@ -10,4 +12,4 @@ add_library(valvesim_postprocess
   report/svg_plot.cpp)
 valvesim_target_defaults(valvesim_postprocess)
 target_link_libraries(valvesim_postprocess PUBLIC valvesim_core valvesim_mesh Eigen3::Eigen
-  PRIVATE valvesim_io)
+  PRIVATE valvesim_io Boost::headers)

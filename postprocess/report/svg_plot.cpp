@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "common/io/xml_escape.hpp"
+#include "postprocess/cohort/statistics.hpp"
 
 namespace valvesim::postprocess {
 
@@ -128,6 +129,94 @@ std::string svg_line_plot(const PlotSpec& spec) {
         "stroke-width=\"2\"/><text x=\"{4:.1f}\" y=\"{5:.1f}\">{6}</text>\n",
         right - 150, ly, right - 130, xml_escape(s.colour), right - 124, ly + 4,
         xml_escape(s.label));
+  }
+  svg += "</svg>\n";
+  return svg;
+}
+
+std::string svg_box_plot(const BoxPlotSpec& spec) {
+  std::vector<std::vector<double>> sorted;
+  double y0 = std::numeric_limits<double>::infinity(), y1 = -y0;
+  for (const BoxGroup& g : spec.groups) {
+    std::vector<double> v;
+    for (double x : g.values)
+      if (std::isfinite(x)) v.push_back(x);
+    std::sort(v.begin(), v.end());
+    if (!v.empty()) {
+      y0 = std::min(y0, v.front());
+      y1 = std::max(y1, v.back());
+    }
+    sorted.push_back(std::move(v));
+  }
+  if (!std::isfinite(y0)) throw std::invalid_argument("svg_box_plot: no finite value to plot");
+  if (spec.y_from_zero) {
+    y0 = std::min(y0, 0.0);
+    y1 = std::max(y1, 0.0);
+  }
+  const std::vector<double> yt = nice_ticks(y0, y1);
+  const double ya = yt.front(), yb = yt.back();
+  const double left = 64, right = spec.width - 16.0, top = 32, bottom = spec.height - 48.0;
+  auto py = [&](double y) { return bottom - (y - ya) / (yb - ya) * (bottom - top); };
+  const double slot = (right - left) / static_cast<double>(std::max<std::size_t>(1, sorted.size()));
+  const double half_box = 0.25 * slot;
+
+  std::string svg = fmt::format(
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" viewBox=\"0 0 {} "
+      "{}\" font-family=\"sans-serif\" font-size=\"12\">\n",
+      spec.width, spec.height, spec.width, spec.height);
+  svg +=
+      fmt::format("<text x=\"{:.1f}\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">{}</text>\n",
+                  0.5 * (left + right), xml_escape(spec.title));
+  svg += fmt::format(
+      "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"none\" "
+      "stroke=\"#444\"/>\n",
+      left, top, right - left, bottom - top);
+  const double ys = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
+  for (double t : yt) {
+    svg += fmt::format(
+        "<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{2:.1f}\" y2=\"{1:.1f}\" stroke=\"#ddd\"/>"
+        "<text x=\"{3:.1f}\" y=\"{4:.1f}\" text-anchor=\"end\">{5}</text>\n",
+        left, py(t), right, left - 6, py(t) + 4, tick_label(t, ys));
+  }
+  svg += fmt::format(
+      "<text x=\"16\" y=\"{0:.1f}\" text-anchor=\"middle\" transform=\"rotate(-90 16 "
+      "{0:.1f})\">{1}</text>\n",
+      0.5 * (top + bottom), xml_escape(spec.y_label));
+  for (std::size_t k = 0; k < sorted.size(); ++k) {
+    const BoxGroup& g = spec.groups[k];
+    const std::vector<double>& v = sorted[k];
+    const double cx = left + (static_cast<double>(k) + 0.5) * slot;
+    const std::string colour = xml_escape(g.colour);
+    svg += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n", cx,
+                       bottom + 16, xml_escape(g.label));
+    if (v.empty()) continue;
+    const double q1 = quantile_sorted(v, 0.25), q2 = quantile_sorted(v, 0.5),
+                 q3 = quantile_sorted(v, 0.75), reach = 1.5 * (q3 - q1);
+    double lo = q1, hi = q3;  // whisker ends: the extreme values within reach of the box
+    for (double x : v) {
+      if (x >= q1 - reach) lo = std::min(lo, x);
+      if (x <= q3 + reach) hi = std::max(hi, x);
+    }
+    svg += fmt::format(
+        "<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{0:.1f}\" y2=\"{2:.1f}\" stroke=\"{3}\"/>"
+        "<line x1=\"{0:.1f}\" y1=\"{4:.1f}\" x2=\"{0:.1f}\" y2=\"{5:.1f}\" stroke=\"{3}\"/>\n",
+        cx, py(lo), py(q1), colour, py(q3), py(hi));
+    svg += fmt::format(
+        "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"{}\" "
+        "fill-opacity=\"0.25\" stroke=\"{}\"/>\n",
+        cx - half_box, py(q3), 2 * half_box, std::max(0.5, py(q1) - py(q3)), colour, colour);
+    svg += fmt::format(
+        "<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" stroke=\"{}\" "
+        "stroke-width=\"2\"><title>median {:.4g}</title></line>\n",
+        cx - half_box, py(q2), cx + half_box, py(q2), colour, q2);
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      // golden-ratio pattern in [-0.6, 0.6] box half-widths
+      const double f = std::fmod(0.618033988749895 * static_cast<double>(i + 1), 1.0) - 0.5;
+      svg += fmt::format(
+          "<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"3\" "
+          "fill=\"{}\"><title>{:.4g}</title></circle>\n",
+          cx + 1.2 * f * half_box, py(v[i]), colour, v[i]);
+    }
   }
   svg += "</svg>\n";
   return svg;

@@ -31,4 +31,25 @@ std::vector<double> nice_ticks(double lo, double hi, int target = 5);
 /// point.
 std::string svg_line_plot(const PlotSpec& spec);
 
+struct BoxGroup {
+  std::string label;           ///< e.g. "BAV (n = 3)"
+  std::vector<double> values;  ///< one per patient; NaNs are left out
+  std::string colour = "#1f77b4";
+};
+
+struct BoxPlotSpec {
+  std::string title;
+  std::string y_label;  ///< with units
+  std::vector<BoxGroup> groups;
+  int width = 480, height = 360;
+  bool y_from_zero = false;
+};
+
+/// Box-and-strip plot of groups side by side: per group a box from the first to the third
+/// quartile (R type 7) with the median as a line, whiskers to the most extreme values within
+/// 1.5 box heights of the box (Tukey), and every value as a dot (spread sideways by a fixed
+/// pattern, so the same data give the same picture), each with its value as a tooltip.
+/// Throws std::invalid_argument when no group has a finite value.
+std::string svg_box_plot(const BoxPlotSpec& spec);
+
 }  // namespace valvesim::postprocess

@@ -1,5 +1,5 @@
 # Unit tests of valvesim_postprocess: valve metrics on shapes and flows with known answers.
-add_executable(test_postprocess metrics_test.cpp svg_plot_test.cpp)
+add_executable(test_postprocess cohort_statistics_test.cpp metrics_test.cpp svg_plot_test.cpp)
 valvesim_target_defaults(test_postprocess)
 target_link_libraries(test_postprocess PRIVATE valvesim_postprocess GTest::gtest_main)
 gtest_discover_tests(test_postprocess TEST_PREFIX "postprocess." PROPERTIES LABELS unit)
