@@ -22,8 +22,9 @@ void write_checksums(const std::filesystem::path& manifest,
                      const std::vector<std::filesystem::path>& files);
 
 /// Checks every file a manifest lists. Returns "" when each exists with its size and
-/// checksum, else what is wrong ("checkpoint.h5: 1048576 bytes, the manifest says 2097152").
-/// @throws valvesim::Error when the manifest itself cannot be read or is malformed.
+/// checksum, else what is wrong ("checkpoint.h5: 1048576 bytes, the manifest says 2097152";
+/// also a malformed or empty manifest). @throws valvesim::Error when the manifest cannot be
+/// opened.
 std::string verify_checksums(const std::filesystem::path& manifest);
 
 }  // namespace valvesim::io

@@ -330,6 +330,9 @@ LabelledPointCloud read_ply(const std::filesystem::path& path) {
       read = CGAL::IO::read_PLY(vertex_stream, set);
     } catch (const std::exception&) {
       read = false;  // CGAL's own checks (assertions, sizes) on data it cannot read
+    } catch (...) {
+      std::cerr.rdbuf(cerr);
+      throw;
     }
     std::cerr.rdbuf(cerr);
   }

@@ -5,13 +5,22 @@
 # says what is wrong and how to fix it, and that no output that looks complete (nor a
 # temporary leftover) is there afterwards.
 set(expect ${PROJECT_SOURCE_DIR}/tests/pipeline/expect.cmake)
+# Timeouts are for the release build; the debug-asan preset scales them (-O0 under the
+# sanitizers runs 5-20 times slower).
+set(VALVESIM_TEST_TIMEOUT_SCALE 1 CACHE STRING "factor on the robustness tests' timeouts")
+function(robustness_timeout seconds out)
+  math(EXPR scaled "${seconds} * ${VALVESIM_TEST_TIMEOUT_SCALE}")
+  set(${out} ${scaled} PARENT_SCOPE)
+endfunction()
+robustness_timeout(120 short)
+robustness_timeout(300 long)
 set(in ${CMAKE_CURRENT_BINARY_DIR}/inputs)
 find_program(VALVESIM_MPIEXEC NAMES mpiexec mpirun REQUIRED)
 
 add_test(NAME robustness.make_inputs
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/make_inputs.sh ${in} ${PROJECT_SOURCE_DIR})
 set_tests_properties(robustness.make_inputs PROPERTIES LABELS robustness FIXTURES_SETUP bad_inputs
-                                                        TIMEOUT 120)
+                                                        TIMEOUT ${short})
 
 # bad_input(NAME [EXIT code] EXPECT <-D...> ARGS <valvesim arguments>)
 function(bad_input name)
@@ -23,7 +32,7 @@ function(bad_input name)
            COMMAND ${CMAKE_COMMAND} -DEXIT=${arg_EXIT} ${arg_EXPECT} -P ${expect} --
                    $<TARGET_FILE:valvesim> --log-level warn ${arg_ARGS})
   set_tests_properties(robustness.${name} PROPERTIES LABELS robustness FIXTURES_REQUIRED bad_inputs
-                                                      TIMEOUT 120)
+                                                      TIMEOUT ${short})
 endfunction()
 
 # bad_patient(NAME <regex> [<regex> [<regex>]]): `valvesim preprocess` of inputs/NAME fails
@@ -154,7 +163,7 @@ add_test(NAME robustness.disk-full-case
                  bash -c "ulimit -f 4 && exec \"$0\" --log-level warn case \"$1\" --output \"$2\""
                  $<TARGET_FILE:valvesim> ${cases}/shear.yaml ${cases}/out-full)
 set_tests_properties(robustness.disk-full-preprocess robustness.disk-full-case
-                     PROPERTIES LABELS robustness FIXTURES_REQUIRED bad_inputs TIMEOUT 120)
+                     PROPERTIES LABELS robustness FIXTURES_REQUIRED bad_inputs TIMEOUT ${short})
 
 # --- command line --------------------------------------------------------------------------
 bad_input(cli-print-defaults-with-file EXPECT "-DMATCH_1=FILE excludes --print-defaults"
@@ -163,14 +172,14 @@ bad_input(cli-synth-print-defaults-with-folder EXPECT "-DMATCH_1=FOLDER excludes
           "-DABSENT=${in}/synth-unused" ARGS synth ${in}/synth-unused --print-defaults)
 bad_input(cli-unknown-option EXPECT "-DMATCH_1=The following argument was not expected: --nosuch"
           ARGS preprocess ${in}/yaml-empty --nosuch)
-bad_input(cli-bad-type EXPECT "-DMATCH_1=--type: .*not in \\{tav,bav,bhv\\}|--type.*tav"
+bad_input(cli-bad-type EXPECT "-DMATCH_1=--type: quad not in \\{tav,bav,bhv\\}"
           "-DABSENT=${in}/synth-unused" ARGS synth ${in}/synth-unused --type quad)
 
 # --- interrupted runs ----------------------------------------------------------------------
 add_test(NAME robustness.killed-preprocess
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/killed_run.sh $<TARGET_FILE:valvesim> ${in}/killed)
 set_tests_properties(robustness.killed-preprocess PROPERTIES LABELS robustness FIXTURES_REQUIRED bad_inputs
-                                                             TIMEOUT 300)
+                                                             TIMEOUT ${long})
 
 # --- determinism ---------------------------------------------------------------------------
 # The same input on the same rank count gives bitwise identical results (determinism.sh
@@ -181,13 +190,13 @@ add_test(NAME robustness.determinism
                  ${PROJECT_SOURCE_DIR}/data/patients/synthetic-bhv
                  ${PROJECT_SOURCE_DIR}/data/examples/flexible-plate-duct.yaml
                  ${CMAKE_CURRENT_BINARY_DIR}/determinism)
-set_tests_properties(robustness.determinism PROPERTIES LABELS robustness TIMEOUT 300)
+set_tests_properties(robustness.determinism PROPERTIES LABELS robustness TIMEOUT ${long})
 add_test(NAME robustness.determinism-2-ranks
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/determinism.sh $<TARGET_FILE:valvesim>
                  ${PROJECT_SOURCE_DIR}/data/patients/synthetic-bhv
                  ${PROJECT_SOURCE_DIR}/data/examples/flexible-plate-duct.yaml
                  ${CMAKE_CURRENT_BINARY_DIR}/determinism-2-ranks ${VALVESIM_MPIEXEC} 2)
-set_tests_properties(robustness.determinism-2-ranks PROPERTIES LABELS "robustness;mpi" TIMEOUT 300
+set_tests_properties(robustness.determinism-2-ranks PROPERTIES LABELS "robustness;mpi" TIMEOUT ${long}
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
 
 # --- privacy -------------------------------------------------------------------------------
@@ -198,7 +207,7 @@ add_test(NAME robustness.privacy
          COMMAND ${CMAKE_COMMAND} -DVALVESIM=$<TARGET_FILE:valvesim> -DPATIENT=${in}/privacy
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/privacy.cmake)
 set_tests_properties(robustness.privacy PROPERTIES LABELS robustness FIXTURES_REQUIRED bad_inputs
-                                                    TIMEOUT 300)
+                                                    TIMEOUT ${long})
 
 # --- checkpoints ---------------------------------------------------------------------------
 # A damaged checkpoint is detected by its checksums and the previous one used; the restarted
@@ -208,4 +217,4 @@ add_test(NAME robustness.checkpoint-fallback
                  -DCASE=${PROJECT_SOURCE_DIR}/data/examples/flexible-plate-duct.yaml
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/checkpoint-fallback
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint_fallback.cmake)
-set_tests_properties(robustness.checkpoint-fallback PROPERTIES LABELS robustness TIMEOUT 300)
+set_tests_properties(robustness.checkpoint-fallback PROPERTIES LABELS robustness TIMEOUT ${long})

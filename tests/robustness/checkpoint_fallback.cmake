@@ -50,6 +50,13 @@ if(NOT a STREQUAL b)
   message(FATAL_ERROR "coupling_history.csv differs from the uninterrupted run:\n--- whole\n${a}\n--- restarted\n${b}")
 endif()
 
+# The fallback kept the intact previous checkpoint: the restart's own checkpoint did not
+# rotate the damaged one over it.
+run(0 log --set end_time=0.1 --set restart=${WORK}/parts/checkpoint.previous.h5 --output ${WORK}/again)
+if(NOT log MATCHES "checkpoint [^\n]*checkpoint.previous.h5 verified")
+  message(FATAL_ERROR "checkpoint.previous.h5 no longer verifies after the fallback restart:\n${log}")
+endif()
+
 # Both damaged: a clear error, exit 2.
 file(REMOVE_RECURSE ${WORK}/parts)
 run(0 log --set end_time=0.1 --set checkpoint_interval=0.05 --output ${WORK}/parts)

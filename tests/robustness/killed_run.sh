@@ -21,23 +21,33 @@ wait "$dead"
 mkdir -p "$patient/geometry.tmp-$dead"
 echo "partial" > "$patient/geometry.tmp-$dead/frame.yaml"
 
-# 2. kill -9 as soon as the run starts writing (its staging folder appears).
-"$valvesim" --log-level warn preprocess "$patient" &
-pid=$!
-for _ in $(seq 1 1200); do
-  [ -d "$patient/geometry.tmp-$pid" ] && break
-  sleep 0.02
-done
-if kill -9 "$pid" 2>/dev/null; then
-  wait "$pid" || true
-  echo "killed_run: killed pid $pid while it wrote $patient/geometry.tmp-$pid"
-  if [ -e "$patient/geometry" ] && ! complete; then
-    echo "killed_run: FAIL: an incomplete geometry/ after kill -9" >&2
-    exit 1
+# 2. kill -9 as soon as the run starts writing (its staging folder appears); up to three
+#    tries, since the run may finish between two polls.
+killed=false
+for attempt in 1 2 3; do
+  rm -rf "$patient/geometry"
+  "$valvesim" --log-level warn preprocess "$patient" &
+  pid=$!
+  for _ in $(seq 1 3000); do
+    [ -d "$patient/geometry.tmp-$pid" ] && break
+    sleep 0.01
+  done
+  if kill -9 "$pid" 2>/dev/null; then
+    wait "$pid" || true
+    echo "killed_run: killed pid $pid while it wrote $patient/geometry.tmp-$pid (try $attempt)"
+    if [ -e "$patient/geometry" ] && ! complete; then
+      echo "killed_run: FAIL: an incomplete geometry/ after kill -9" >&2
+      exit 1
+    fi
+    killed=true
+    break
   fi
-else
   wait "$pid"
-  echo "killed_run: the run ended before the kill (no staging window caught)"
+  echo "killed_run: try $attempt: the run ended before the kill"
+done
+if ! $killed; then
+  echo "killed_run: FAIL: no try was killed while writing (the test proved nothing)" >&2
+  exit 1
 fi
 
 # 3. The same command again: complete geometry/, no staging folders left.

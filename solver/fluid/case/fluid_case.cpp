@@ -5,7 +5,9 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <limits>
+#include <optional>
 
 #include "common/config/describe.hpp"
 #include "common/core/error.hpp"
@@ -73,13 +75,23 @@ std::filesystem::path previous_checkpoint(const std::filesystem::path& ckpt) {
   return ckpt.parent_path() / (ckpt.stem().string() + ".previous.h5");
 }
 
-// Keeps the current checkpoint as the previous one: renames the files its manifest lists and
-// the manifest (with the new names). Without a manifest there is nothing to keep.
+// Keeps the current checkpoint as the previous one when its manifest verifies: removes the
+// previous manifest, renames the files the current manifest lists, writes the previous
+// manifest with the new names and removes the current one (a stop in between leaves no
+// manifest that lists wrong files). A current checkpoint that does not verify (damaged, or
+// the one a restart fell back from) is not kept: its manifest is removed and the new
+// checkpoint overwrites its files, so the intact previous checkpoint stays.
 void rotate_checkpoint(const std::filesystem::path& ckpt) {
   namespace fs = std::filesystem;
   const fs::path manifest = checkpoint_manifest(ckpt);
   std::error_code ec;
   if (!fs::exists(manifest, ec)) return;
+  if (!io::verify_checksums(manifest).empty()) {
+    fs::remove(manifest, ec);
+    return;
+  }
+  const fs::path previous_manifest = checkpoint_manifest(previous_checkpoint(ckpt));
+  fs::remove(previous_manifest, ec);
   const std::string from = ckpt.stem().string() + ".", to = ckpt.stem().string() + ".previous.";
   std::ifstream in(manifest);
   std::string line, text;
@@ -90,11 +102,16 @@ void rotate_checkpoint(const std::filesystem::path& ckpt) {
     if (name.rfind(from, 0) != 0) continue;
     const std::string renamed = to + name.substr(from.size());
     fs::rename(ckpt.parent_path() / name, ckpt.parent_path() / renamed, ec);
-    if (ec) return;  // keep what is there; the new checkpoint replaces it
+    if (ec) {
+      throw Error(
+          "cannot keep the checkpoint file " + name + " as " + renamed + ": " + ec.message(),
+          file_context(ckpt.parent_path() / name),
+          "check the output folder's permissions and free space");
+    }
     text += line.substr(0, at + 1) + renamed + "\n";
   }
   in.close();
-  io::write_text_atomic(checkpoint_manifest(previous_checkpoint(ckpt)), text);
+  io::write_text_atomic(previous_manifest, text);
   fs::remove(manifest, ec);
 }
 
@@ -388,12 +405,32 @@ void FluidCase::run(CoupledStep* coupled) {
   const long log_interval = out.integer("log_interval");
 
   const std::string restart = node_.string("restart_from");
+  std::filesystem::path restarted_from;  // the checkpoint this run continues from, if any
   if (restart.empty()) {
     bodies_->attach(s, 0.0);
     s.initialize(0.0);
   } else {
-    const auto path =
-        verified_checkpoint(relative_to(case_file_, restart), node_.where("restart_from"));
+    // Rank 0 checks the checkpoint and every rank takes its choice (0: as given, 1: the
+    // previous one, 2: neither is intact), so that all open the same files together.
+    std::filesystem::path path = relative_to(case_file_, restart);
+    std::optional<Error> damaged;
+    double choice = 0;
+    if (root) {
+      try {
+        choice = verified_checkpoint(path, node_.where("restart_from")) == path ? 0 : 1;
+      } catch (const Error& e) {
+        damaged = e;
+        choice = 2;
+      }
+    }
+    s.broadcast_from_root(&choice, 1);
+    if (choice == 2) {
+      if (damaged) throw *damaged;
+      throw Error("rank 0 found the checkpoint damaged", node_.where("restart_from"),
+                  "see rank 0's message");
+    }
+    if (choice == 1) path = previous_checkpoint(path);
+    restarted_from = path;
     std::vector<std::string> keys;
     for (const auto& wk : windkessels_) {
       keys.push_back(std::string("windkessel_pc_") + kSides[wk->side]);
@@ -544,6 +581,11 @@ void FluidCase::run(CoupledStep* coupled) {
                      "; the last checkpoint, {} (t = {:.6g} s), is intact: continue "
                      "from it with restart_from after the change",
                      (output_folder_ / "checkpoint.h5").string(), last_checkpoint_time)
+           : !restarted_from.empty()
+               ? fmt::format(
+                     "; the checkpoint this run started from, {}, is intact: "
+                     "continue from it with restart_from after the change",
+                     restarted_from.string())
                : std::string("; this run wrote no checkpoint yet (output.checkpoint_interval)");
   };
   auto write_checkpoint = [&]() {
@@ -556,14 +598,35 @@ void FluidCase::run(CoupledStep* coupled) {
       extras.emplace_back(std::string("windkessel_flow_") + kSides[wk->side], wk->flow);
     }
     const auto ckpt = output_folder_ / "checkpoint.h5";
-    if (root) rotate_checkpoint(ckpt);  // before the collective write below begins
+    // Rank 0's file work may fail (a full disk): every rank learns it and stops, instead of
+    // the others waiting in the next collective.
+    auto agree = [&](const std::function<void()>& work) {
+      std::optional<Error> failure;
+      try {
+        work();
+      } catch (const Error& e) {
+        failure = e;
+      }
+      double failed = failure ? 1 : 0;
+      s.sum_over_ranks(&failed, 1);
+      if (failed > 0) {
+        if (failure) throw *failure;
+        throw Error("another rank could not write the checkpoint", file_context(ckpt),
+                    "see that rank's message");
+      }
+    };
+    agree([&] {
+      if (root) rotate_checkpoint(ckpt);  // before the collective write below begins
+    });
     s.write_checkpoint(ckpt, extras);
     std::vector<std::filesystem::path> written = {ckpt};
-    if (coupled) {
-      for (const auto& f : coupled->write_checkpoint(ckpt)) written.push_back(f);
-    }
-    // The manifest last: a checkpoint without one is incomplete.
-    if (root) io::write_checksums(checkpoint_manifest(ckpt), written);
+    agree([&] {
+      if (coupled) {
+        for (const auto& f : coupled->write_checkpoint(ckpt)) written.push_back(f);
+      }
+      // The manifest last: a checkpoint without one is incomplete.
+      if (root) io::write_checksums(checkpoint_manifest(ckpt), written);
+    });
   };
   if (restart.empty()) {
     record();
@@ -634,7 +697,7 @@ void FluidCase::run(CoupledStep* coupled) {
                       ", refine the grid where the flow is fast, or check the inflow" +
                       resume_hint());
     }
-    if (last_.cfl > 1 && !warned_cfl) {
+    if (last_.cfl > 1 && !warned_cfl && root) {
       warned_cfl = true;
       log::warn(
           "fluid: CFL {:.3g} at step {} (t = {:.6g} s) is above 1; Adams-Bashforth "
