@@ -3,7 +3,8 @@ add_subdirectory(boundary)
 add_executable(test_fluid_solver fluid_solver_test.cpp axis_test.cpp fields_file_test.cpp)
 valvesim_target_defaults(test_fluid_solver)
 target_link_libraries(test_fluid_solver PRIVATE valvesim_fluid GTest::gtest_main HDF5::HDF5 MPI::MPI_CXX)
-gtest_discover_tests(test_fluid_solver PROPERTIES LABELS unit)
+gtest_discover_tests(test_fluid_solver DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS unit)
 
 # The verification cases of `valvesim verify fluid`, one CTest test each (label
 # verification), at CI sizes; `valvesim verify fluid --full` runs the full sizes.

@@ -3,7 +3,8 @@
 add_executable(test_fsi accelerator_test.cpp interface_test.cpp)
 valvesim_target_defaults(test_fsi)
 target_link_libraries(test_fsi PRIVATE valvesim_fsi_accel valvesim_fsi_interface GTest::gtest_main)
-gtest_discover_tests(test_fsi TEST_PREFIX "fsi." PROPERTIES LABELS unit)
+gtest_discover_tests(test_fsi TEST_PREFIX "fsi." DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS unit)
 
 # The coupled step on a case with a known end state (label verification: ~1 min).
 add_executable(test_fsi_coupled coupled_test.cpp)

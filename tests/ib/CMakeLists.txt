@@ -5,7 +5,8 @@ target_sources(test_ib PRIVATE traction_test.cpp immersed_flow_test.cpp cut_cell
 valvesim_target_defaults(test_ib)
 target_link_libraries(test_ib PRIVATE valvesim_ib valvesim_mesh GTest::gtest_main)
 target_link_libraries(test_ib PRIVATE valvesim_fluid)
-gtest_discover_tests(test_ib TEST_PREFIX "ib." PROPERTIES LABELS unit)
+gtest_discover_tests(test_ib TEST_PREFIX "ib." DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS unit)
 
 # Immersed bodies on 2 ranks against 1 (label mpi): its own main (MPI and PETSc set up once,
 # every rank runs every case). Open MPI refuses root without the two ALLOW variables.

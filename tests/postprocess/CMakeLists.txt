@@ -2,4 +2,5 @@
 add_executable(test_postprocess cohort_statistics_test.cpp metrics_test.cpp svg_plot_test.cpp)
 valvesim_target_defaults(test_postprocess)
 target_link_libraries(test_postprocess PRIVATE valvesim_postprocess GTest::gtest_main)
-gtest_discover_tests(test_postprocess TEST_PREFIX "postprocess." PROPERTIES LABELS unit)
+gtest_discover_tests(test_postprocess TEST_PREFIX "postprocess." DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS unit)

@@ -6,7 +6,8 @@ add_executable(test_preprocess valve_anatomy_test.cpp synthetic_cloud_test.cpp
                                leaflet_fit_test.cpp)
 valvesim_target_defaults(test_preprocess)
 target_link_libraries(test_preprocess PRIVATE valvesim_preprocess valvesim_mesh valvesim_io GTest::gtest_main)
-gtest_discover_tests(test_preprocess TEST_PREFIX "preprocess." PROPERTIES LABELS unit)
+gtest_discover_tests(test_preprocess TEST_PREFIX "preprocess." DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS unit)
 
 # The cases of `valvesim verify preprocess` (label verification), each a few seconds.
 foreach(case landmarks-tav landmarks-bav landmarks-bhv landmarks-poses root-tav root-bav root-bhv

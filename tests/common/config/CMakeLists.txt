@@ -9,4 +9,5 @@ add_executable(test_config
   describe_test.cpp)
 valvesim_target_defaults(test_config)
 target_link_libraries(test_config PRIVATE valvesim_config GTest::gtest_main)
-gtest_discover_tests(test_config PROPERTIES LABELS unit)
+gtest_discover_tests(test_config DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS unit)

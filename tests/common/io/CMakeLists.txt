@@ -11,4 +11,5 @@ add_executable(test_io
 valvesim_target_defaults(test_io)
 target_link_libraries(test_io PRIVATE valvesim_io GTest::gtest_main ${VTK_LIBRARIES})
 vtk_module_autoinit(TARGETS test_io MODULES ${VTK_LIBRARIES})
-gtest_discover_tests(test_io PROPERTIES LABELS unit)
+gtest_discover_tests(test_io DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS unit)

@@ -11,4 +11,5 @@ valvesim_target_defaults(test_mesh)
 target_link_libraries(test_mesh PRIVATE valvesim_mesh valvesim::gmsh ${VTK_LIBRARIES}
                       GTest::gtest_main)
 vtk_module_autoinit(TARGETS test_mesh MODULES ${VTK_LIBRARIES})
-gtest_discover_tests(test_mesh TEST_PREFIX "mesh." PROPERTIES LABELS unit)
+gtest_discover_tests(test_mesh TEST_PREFIX "mesh." DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS unit)
