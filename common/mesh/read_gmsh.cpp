@@ -231,8 +231,7 @@ VolumeMesh read_gmsh(const std::string& path) {
   const ErrorContext where = in_file(path);
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
-    throw Error("mesh file not found", where,
-                "check the path and the file name");
+    throw Error("mesh file not found", where, "check the path and the file name");
   }
   VolumeMesh mesh;
   {

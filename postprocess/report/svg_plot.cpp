@@ -47,6 +47,45 @@ std::string tick_label(double v, double step) {
   return fmt::format("{:.{}f}", v, decimals);
 }
 
+// The parts both plots share: the <svg> element, the title, the plotting frame, the y
+// grid with its tick labels and the y label. Returns the open document.
+struct PlotArea {
+  double left, right, top, bottom;  ///< the plotting frame [px]
+  double ya, yb;                    ///< y range of the frame
+  double py(double y) const { return bottom - (y - ya) / (yb - ya) * (bottom - top); }
+};
+
+PlotArea plot_area(int width, int height, const std::vector<double>& yt) {
+  return {64, width - 16.0, 32, height - 48.0, yt.front(), yt.back()};
+}
+
+std::string open_plot(int width, int height, const std::string& title, const std::string& y_label,
+                      const std::vector<double>& yt, const PlotArea& a) {
+  std::string svg = fmt::format(
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" viewBox=\"0 0 {} "
+      "{}\" font-family=\"sans-serif\" font-size=\"12\">\n",
+      width, height, width, height);
+  svg +=
+      fmt::format("<text x=\"{:.1f}\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">{}</text>\n",
+                  0.5 * (a.left + a.right), xml_escape(title));
+  svg += fmt::format(
+      "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"none\" "
+      "stroke=\"#444\"/>\n",
+      a.left, a.top, a.right - a.left, a.bottom - a.top);
+  const double ys = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
+  for (double t : yt) {
+    svg += fmt::format(
+        "<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{2:.1f}\" y2=\"{1:.1f}\" stroke=\"#ddd\"/>"
+        "<text x=\"{3:.1f}\" y=\"{4:.1f}\" text-anchor=\"end\">{5}</text>\n",
+        a.left, a.py(t), a.right, a.left - 6, a.py(t) + 4, tick_label(t, ys));
+  }
+  svg += fmt::format(
+      "<text x=\"16\" y=\"{0:.1f}\" text-anchor=\"middle\" transform=\"rotate(-90 16 "
+      "{0:.1f})\">{1}</text>\n",
+      0.5 * (a.top + a.bottom), xml_escape(y_label));
+  return svg;
+}
+
 }  // namespace
 
 std::string svg_line_plot(const PlotSpec& spec) {
@@ -70,42 +109,22 @@ std::string svg_line_plot(const PlotSpec& spec) {
     y1 = std::max(y1, 0.0);
   }
   const std::vector<double> xt = nice_ticks(x0, x1), yt = nice_ticks(y0, y1);
-  const double xa = xt.front(), xb = xt.back(), ya = yt.front(), yb = yt.back();
-  // The plotting area inside margins for the ticks, labels and title.
-  const double left = 64, right = spec.width - 16.0, top = 32, bottom = spec.height - 48.0;
+  const PlotArea a = plot_area(spec.width, spec.height, yt);
+  const double left = a.left, right = a.right, top = a.top, bottom = a.bottom;
+  const double xa = xt.front(), xb = xt.back();
   auto px = [&](double x) { return left + (x - xa) / (xb - xa) * (right - left); };
-  auto py = [&](double y) { return bottom - (y - ya) / (yb - ya) * (bottom - top); };
+  auto py = [&](double y) { return a.py(y); };
 
-  std::string svg = fmt::format(
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" viewBox=\"0 0 {} "
-      "{}\" font-family=\"sans-serif\" font-size=\"12\">\n",
-      spec.width, spec.height, spec.width, spec.height);
-  svg +=
-      fmt::format("<text x=\"{:.1f}\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">{}</text>\n",
-                  0.5 * (left + right), xml_escape(spec.title));
-  svg += fmt::format(
-      "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"none\" "
-      "stroke=\"#444\"/>\n",
-      left, top, right - left, bottom - top);
-  const double xs = xt.size() > 1 ? xt[1] - xt[0] : 1.0, ys = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
+  std::string svg = open_plot(spec.width, spec.height, spec.title, spec.y_label, yt, a);
+  const double xs = xt.size() > 1 ? xt[1] - xt[0] : 1.0;
   for (double t : xt) {
     svg += fmt::format(
         "<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{0:.1f}\" y2=\"{2:.1f}\" stroke=\"#ddd\"/>"
         "<text x=\"{0:.1f}\" y=\"{3:.1f}\" text-anchor=\"middle\">{4}</text>\n",
         px(t), top, bottom, bottom + 16, tick_label(t, xs));
   }
-  for (double t : yt) {
-    svg += fmt::format(
-        "<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{2:.1f}\" y2=\"{1:.1f}\" stroke=\"#ddd\"/>"
-        "<text x=\"{3:.1f}\" y=\"{4:.1f}\" text-anchor=\"end\">{5}</text>\n",
-        left, py(t), right, left - 6, py(t) + 4, tick_label(t, ys));
-  }
   svg += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n",
                      0.5 * (left + right), spec.height - 12.0, xml_escape(spec.x_label));
-  svg += fmt::format(
-      "<text x=\"16\" y=\"{0:.1f}\" text-anchor=\"middle\" transform=\"rotate(-90 16 "
-      "{0:.1f})\">{1}</text>\n",
-      0.5 * (top + bottom), xml_escape(spec.y_label));
   for (std::size_t k = 0; k < spec.series.size(); ++k) {
     const PlotSeries& s = spec.series[k];
     // One path; a NaN starts a new subpath after it (M instead of L).
@@ -154,34 +173,12 @@ std::string svg_box_plot(const BoxPlotSpec& spec) {
     y1 = std::max(y1, 0.0);
   }
   const std::vector<double> yt = nice_ticks(y0, y1);
-  const double ya = yt.front(), yb = yt.back();
-  const double left = 64, right = spec.width - 16.0, top = 32, bottom = spec.height - 48.0;
-  auto py = [&](double y) { return bottom - (y - ya) / (yb - ya) * (bottom - top); };
+  const PlotArea a = plot_area(spec.width, spec.height, yt);
+  const double left = a.left, right = a.right, bottom = a.bottom;
+  auto py = [&](double y) { return a.py(y); };
   const double slot = (right - left) / static_cast<double>(std::max<std::size_t>(1, sorted.size()));
   const double half_box = 0.25 * slot;
-
-  std::string svg = fmt::format(
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" viewBox=\"0 0 {} "
-      "{}\" font-family=\"sans-serif\" font-size=\"12\">\n",
-      spec.width, spec.height, spec.width, spec.height);
-  svg +=
-      fmt::format("<text x=\"{:.1f}\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">{}</text>\n",
-                  0.5 * (left + right), xml_escape(spec.title));
-  svg += fmt::format(
-      "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"none\" "
-      "stroke=\"#444\"/>\n",
-      left, top, right - left, bottom - top);
-  const double ys = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
-  for (double t : yt) {
-    svg += fmt::format(
-        "<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{2:.1f}\" y2=\"{1:.1f}\" stroke=\"#ddd\"/>"
-        "<text x=\"{3:.1f}\" y=\"{4:.1f}\" text-anchor=\"end\">{5}</text>\n",
-        left, py(t), right, left - 6, py(t) + 4, tick_label(t, ys));
-  }
-  svg += fmt::format(
-      "<text x=\"16\" y=\"{0:.1f}\" text-anchor=\"middle\" transform=\"rotate(-90 16 "
-      "{0:.1f})\">{1}</text>\n",
-      0.5 * (top + bottom), xml_escape(spec.y_label));
+  std::string svg = open_plot(spec.width, spec.height, spec.title, spec.y_label, yt, a);
   for (std::size_t k = 0; k < sorted.size(); ++k) {
     const BoxGroup& g = spec.groups[k];
     const std::vector<double>& v = sorted[k];
