@@ -144,13 +144,25 @@ std::filesystem::path normal_folder(const std::filesystem::path& p) {
   return out;
 }
 
-/// Removes "<target>.tmp-<pid>" folders whose process has ended (kill -9, a crash): their
-/// contents are incomplete by construction. A pid that runs (or that this process may not
-/// signal) is left alone.
+// This machine's name as it goes into staging-folder names ("-" is fine in it: the pid is
+// what follows the last "-").
+std::string host_name() {
+  char name[256] = {};
+  if (::gethostname(name, sizeof(name) - 1) != 0 || name[0] == '\0') return "host";
+  std::string out(name);
+  for (char& c : out)
+    if (c == '/' || c == ' ') c = '_';
+  return out;
+}
+
+/// Removes "<target>.tmp-<host>-<pid>" folders of this machine whose process has ended (kill
+/// -9, a crash): their contents are incomplete by construction. Folders of other machines
+/// (a shared file system: their pids mean nothing here), and of a pid that runs (or that this
+/// process may not signal), are left alone.
 void remove_abandoned_staging(const std::filesystem::path& target) {
   const std::filesystem::path parent =
       target.has_parent_path() ? target.parent_path() : std::filesystem::path(".");
-  const std::string prefix = target.filename().string() + ".tmp-";
+  const std::string prefix = target.filename().string() + ".tmp-" + host_name() + "-";
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(parent, ec)) {
     const std::string name = entry.path().filename().string();
@@ -184,7 +196,7 @@ StagedFolder::StagedFolder(const std::filesystem::path& target) : target_(normal
   check_target(target);
   remove_abandoned_staging(target_);
   staging_ = target_;
-  staging_ += ".tmp-" + std::to_string(static_cast<long long>(::getpid()));
+  staging_ += ".tmp-" + host_name() + "-" + std::to_string(static_cast<long long>(::getpid()));
   std::error_code ec;
   std::filesystem::remove_all(staging_, ec);
   std::filesystem::create_directories(staging_, ec);

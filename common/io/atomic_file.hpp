@@ -69,15 +69,15 @@ void create_parent_folder(const std::filesystem::path& path);
 
 void write_text_atomic(const std::filesystem::path& path, const std::string& content);
 
-/// A folder written as a whole: files go into staging() ("<target>.tmp-<pid>", created
-/// empty), and commit() puts it in place of the target. An existing target is moved aside
+/// A folder written as a whole: files go into staging() ("<target>.tmp-<host>-<pid>",
+/// created empty), and commit() puts it in place of the target. An existing target is moved aside
 /// first and put back if the final rename fails, so the target is always either the old
 /// complete folder or the new one. Uncommitted staging folders are removed. `target` may
 /// end in a slash.
 class StagedFolder {
  public:
-  /// Also removes staging folders of this target left by processes that no longer run
-  /// (a run killed with kill -9).
+  /// Also removes staging folders of this target left by processes of this machine that no
+  /// longer run (a run killed with kill -9).
   /// @throws valvesim::Error naming the folder when the staging folder cannot be created
   ///         or the target exists and is not a folder.
   explicit StagedFolder(const std::filesystem::path& target);

@@ -153,7 +153,7 @@ bad_input(output-under-a-file
 # A full disk, simulated by a file-size limit (writes past it fail with EFBIG): the stage
 # reports the write that failed, and neither geometry/ nor its staging folder is left.
 add_test(NAME robustness.disk-full-preprocess
-         COMMAND ${CMAKE_COMMAND} -DEXIT=2 "-DMATCH_1=geometry.tmp-[0-9]+/cleaned.ply: writing the point-cloud file failed"
+         COMMAND ${CMAKE_COMMAND} -DEXIT=2 "-DMATCH_1=geometry.tmp-[^/]+-[0-9]+/cleaned.ply: writing the point-cloud file failed"
                  "-DABSENT=${in}/disk-full/geometry*" -P ${expect} --
                  bash -c "ulimit -f 200 && exec \"$0\" --log-level warn preprocess \"$1\""
                  $<TARGET_FILE:valvesim> ${in}/disk-full)
