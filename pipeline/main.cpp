@@ -13,6 +13,7 @@
 #include "pipeline/case_command.hpp"
 #include "pipeline/preprocess_command.hpp"
 #include "pipeline/process.hpp"
+#include "pipeline/solve_command.hpp"
 #include "pipeline/synth_command.hpp"
 #include "pipeline/verify_command.hpp"
 #include "valvesim/version.hpp"
@@ -114,6 +115,23 @@ int main(int argc, char** argv) {
   std::string patient_folder;
   pre->add_option("PATIENT_DIR", patient_folder, "patient folder (with patient.yaml)");
 
+  auto* solve = app.add_subcommand(
+      "solve", "build the coupled valve-opening case from geometry/ and run it into results/");
+  std::string solve_folder, solve_fidelity;
+  double solve_end_time = -1;
+  bool solve_dry_run = false;
+  solve->add_option("PATIENT_DIR", solve_folder, "patient folder (with patient.yaml, geometry/)");
+  solve
+      ->add_option("--fidelity", solve_fidelity,
+                   "preview, standard or fine (overrides patient.yaml solve.fidelity)")
+      ->check(CLI::IsMember({"preview", "standard", "fine"}));
+  solve
+      ->add_option("--end-time", solve_end_time,
+                   "simulated time in seconds (overrides patient.yaml solve.end_time)")
+      ->check(CLI::PositiveNumber);
+  solve->add_flag("--dry-run", solve_dry_run,
+                  "write solve/case.yaml and print the case's size without running it");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -150,6 +168,13 @@ int main(int argc, char** argv) {
       return valvesim::run_case(case_file, parse_sets(sets), case_out);
     }
     if (pre->parsed()) return valvesim::run_preprocess_command(patient_folder);
+    if (solve->parsed()) {
+      valvesim::SolveCommandOptions options;
+      options.fidelity = solve_fidelity;
+      if (solve_end_time > 0) options.end_time = solve_end_time;
+      options.dry_run = solve_dry_run;
+      return valvesim::run_solve_command(solve_folder, options);
+    }
     if (synth->parsed()) {
       if (synth_defaults) {
         std::cout << valvesim::synth_spec_defaults();

@@ -46,13 +46,63 @@ config::Schema make_schema() {
       .real("outlet_extension", 50.0 * kMm, "m",
             "straight lumen added above the root's cloud (aortic side)",
             Range::closed(0.0, 300.0 * kMm));
+  // The solve stage (docs/solve.md). Defaults and their sources are stated there.
+  config::Schema neo_hooke;
+  neo_hooke
+      .real("youngs_modulus", 1.0e6, "Pa",
+            "Young's modulus (1 MPa: the isotropic leaflet of reference/valve-data.md 2)",
+            Range::positive())
+      .real("poisson_ratio", 0.4, "", "Poisson's ratio (0.4: reference/valve-data.md 2)",
+            Range::closed(0.0, 0.49));
+  config::Schema fung;
+  fung.real("c", config::required, "Pa", "c of W = c/2 (exp(Q) - 1) (thesis eq. 24)",
+            Range::positive())
+      .real("bulk_modulus", config::required, "Pa", "kappa of the volumetric term",
+            Range::positive());
+  for (const char* k : {"E11E11", "E22E22", "E33E33", "E12E12", "E13E13", "E23E23", "E11E22",
+                        "E11E33", "E22E33", "E11E12", "E22E12", "E33E12", "E11E13", "E22E13",
+                        "E33E13", "E12E13", "E11E23", "E22E23", "E33E23", "E12E23", "E13E23"}) {
+    fung.real(k, 0.0, "", "coefficient of this monomial of Q (docs/solid-case-format.md)");
+  }
+  config::Schema material;
+  material
+      .real("density", 1100.0, "kg/m^3", "tissue density (1000-1100, reference/valve-data.md 2)",
+            Range::positive())
+      .one_of("type", "neo_hooke or fung", {{"neo_hooke", neo_hooke}, {"fung", fung}});
+  config::Schema solve;
+  solve
+      .string("fidelity", "preview", "grid, time step and coupling tolerance preset",
+              {"preview", "standard", "fine"})
+      .real("end_time", 0.08, "s", "simulated time (the opening phase: 80 ms)", Range::positive())
+      .real("peak_flow", 4.5e-4, "m^3/s",
+            "peak of the flow waveform Q = Qp sin(pi t / Ts) the driving pressure is made for "
+            "(450 ml/s: physiological peak systole, the thesis; reference/valve-data.md 3)",
+            Range::positive())
+      .real("ejection_time", 0.30, "s",
+            "Ts of the flow waveform (ejection time 308 +- 25 ms, reference/valve-data.md 3)",
+            Range::positive())
+      .real("ramp_time", 0.005, "s", "the driving pressure ramps in as sin^2 over this time",
+            Range::positive())
+      .string("inlet_pressure", config::optional,
+              "a formula of t [Pa] for the ventricular inlet pressure instead of the "
+              "flow-equivalent one (outlet at 0 Pa)")
+      .string("accelerator", "iqn-ils", "coupling accelerator",
+              {"iqn-ils", "aitken", "irons-tuck", "constant"})
+      .real("output_interval", 0.005, "s", "interval of the field and surface outputs",
+            Range::positive())
+      .section("leaflet_material", material,
+               "the leaflets' material (default: neo_hooke, 1 MPa, 0.4, 1100 kg/m^3)",
+               config::optional);
   config::Schema schema;
   schema.section("patient", patient, "who and what", config::required)
       .list("pointcloud", cloud, "the point-cloud files", config::required)
       .section("mesh", mesh, "leaflet and lumen meshes (docs/preprocess.md)")
       .string("landmarks", config::optional,
               "3D Slicer markups JSON with user landmarks (commissure-*, nadir-*) that replace the "
-              "detected ones");
+              "detected ones")
+      .section("solve", solve,
+               "the solve stage: fidelity, driving pressure, material "
+               "(docs/solve.md)");
   return schema;
 }
 
@@ -165,6 +215,40 @@ PatientFile read_patient_file(const std::filesystem::path& folder) {
                   root.where("landmarks"), "check the path (relative to the patient folder)");
     }
     out.landmarks = file;
+  }
+  {
+    const config::Node sv = root.section("solve");
+    SolveSection& o = out.solve;
+    o.fidelity = sv.string("fidelity");
+    o.end_time = sv.real("end_time");
+    o.peak_flow = sv.real("peak_flow");
+    o.ejection_time = sv.real("ejection_time");
+    o.ramp_time = sv.real("ramp_time");
+    if (sv.has("inlet_pressure")) o.inlet_pressure = sv.string("inlet_pressure");
+    o.accelerator = sv.string("accelerator");
+    o.output_interval = sv.real("output_interval");
+    if (!sv.has("leaflet_material")) {
+      o.material_type = "neo_hooke";
+      o.density = 1100.0;
+      o.youngs_modulus = 1.0e6;
+      o.poisson_ratio = 0.4;
+      return out;
+    }
+    const config::Node m = sv.section("leaflet_material");
+    o.material_type = m.string("type");
+    o.density = m.real("density");
+    if (o.material_type == "neo_hooke") {
+      o.youngs_modulus = m.real("youngs_modulus");
+      o.poisson_ratio = m.real("poisson_ratio");
+    } else {
+      o.c = m.real("c");
+      o.bulk_modulus = m.real("bulk_modulus");
+      for (const char* k : {"E11E11", "E22E22", "E33E33", "E12E12", "E13E13", "E23E23", "E11E22",
+                            "E11E33", "E22E33", "E11E12", "E22E12", "E33E12", "E11E13", "E22E13",
+                            "E33E13", "E12E13", "E11E23", "E22E23", "E33E23", "E12E23", "E13E23"}) {
+        if (m.real(k) != 0.0) o.fung_coefficients.emplace_back(k, m.real(k));
+      }
+    }
   }
   return out;
 }

@@ -21,6 +21,12 @@
 //     outlet_extension: 50 mm    # and above it
 //   landmarks: landmarks.mrk.json   # optional user landmarks (3D Slicer markups): they
 //                                   # replace the detected commissures and nadirs
+//   solve:                     # optional: the solve stage's settings (docs/solve.md)
+//     fidelity: preview        # preview, standard or fine
+//     end_time: 80 ms
+//     peak_flow: 450 ml/s      # the flow waveform the driving pressure is made for
+//     ejection_time: 300 ms
+//     leaflet_material: {type: neo_hooke, youngs_modulus: 1 MPa, poisson_ratio: 0.4}
 //
 // A file holding one structure only names it with `structure:` instead of `labels:`.
 #include <filesystem>
@@ -47,6 +53,22 @@ struct MeshSettings {
   double outlet_extension = 50.0;
 };
 
+/// The `solve:` section (SI units), read here so that every error in patient.yaml is
+/// found before any stage runs; the solve stage maps it onto its case settings.
+struct SolveSection {
+  std::string fidelity = "preview";
+  double end_time = 0.08;
+  double peak_flow = 0;        ///< m^3/s
+  double ejection_time = 0;    ///< s
+  double ramp_time = 0;        ///< s
+  std::string inlet_pressure;  ///< formula of t, or empty
+  std::string accelerator;
+  double output_interval = 0;
+  std::string material_type;
+  double density = 0, youngs_modulus = 0, poisson_ratio = 0, c = 0, bulk_modulus = 0;
+  std::vector<std::pair<std::string, double>> fung_coefficients;  ///< given ones, by key
+};
+
 struct PatientFile {
   std::filesystem::path folder;
   std::string id;
@@ -56,6 +78,7 @@ struct PatientFile {
   std::vector<PointCloudInput> clouds;
   MeshSettings mesh;
   std::optional<std::filesystem::path> landmarks;  ///< user landmarks (folder / the file)
+  SolveSection solve;
 };
 
 const config::Schema& patient_schema();

@@ -61,6 +61,9 @@ const std::vector<Symbol>& symbols() {
       {"K", 1.0, 1.0, dim(0, 0, 0, 0, 1), true},
       {"N", 1.0, 1.0, dim(1, 1, -2), true},
       {"Pa", 1.0, 1.0, dim(-1, 1, -2), true},
+      // Millimetre of mercury, the clinic's pressure unit: 13.5951 g/cm^3 x 9.80665 m/s^2 x
+      // 1 mm = 133.322387415 Pa (the conventional value; SI Brochure, 8th ed., table 9).
+      {"mmHg", 133.322387415, 1.0, dim(-1, 1, -2), false},
       {"J", 1.0, 1.0, dim(2, 1, -2), true},
       {"W", 1.0, 1.0, dim(2, 1, -3), true},
       {"Hz", 1.0, 1.0, dim(0, 0, -1), true},
@@ -120,7 +123,8 @@ std::vector<std::string> all_symbol_spellings() {
 }
 
 const char* const kUnitHelp =
-    "Units are SI symbols (m kg s rad K N Pa J W Hz L g deg min h) with prefixes G M k c m u n, "
+    "Units are SI symbols (m kg s rad K N Pa J W Hz L g deg min h, and mmHg) with prefixes G M k c "
+    "m u n, "
     "combined with '*', '/' and '^', e.g. 'mPa*s', 'g/cm^3', 'ml/s'";
 
 // Recursive-descent parser for unit expressions.

@@ -177,7 +177,27 @@ valvesim_cli_test(preprocess_synthetic_patient
          -DFILE=${work}/synth-bav/geometry/frame.yaml "-DFILE_MATCH_1=commissure-N-RL"
          "-DFILE_MATCH_2=diameter: 2[45]\\."
   ARGS preprocess ${work}/synth-bav)
-set_tests_properties(pipeline.cli.preprocess_synthetic_patient PROPERTIES FIXTURES_REQUIRED synth_bav)
+set_tests_properties(pipeline.cli.preprocess_synthetic_patient PROPERTIES FIXTURES_REQUIRED synth_bav
+                     FIXTURES_SETUP synth_bav_geometry)
+
+# `valvesim solve` on that patient: the generated case (--dry-run), two coupled steps of the
+# valve opening into results/, and a patient without geometry/ (docs/solve.md).
+valvesim_cli_test(solve_dry_run
+  EXPECT -DEXIT=0 "-DMATCH_1=solve: fluid box [0-9.]+ x [0-9.]+ x [0-9.]+ mm, [0-9]+ x [0-9]+ x [0-9]+ = [0-9]+ cells"
+         "-DMATCH_2=leaflets [0-9]+ nodes, [0-9]+ hexahedra" "-DMATCH_3=case written to"
+         -DFILE=${work}/synth-bav/solve/case.yaml "-DFILE_MATCH_1=kind: lumen"
+         "-DFILE_MATCH_2=nodes: attachment" "-DFILE_MATCH_3=path: leaflets.vtu"
+  ARGS solve ${work}/synth-bav --dry-run)
+valvesim_cli_test(solve_two_steps
+  EXPECT -DEXIT=0 "-DMATCH_1=fsi: whole run t = \\[0, 0.001\\] s: 2 steps"
+         -DFILE=${work}/synth-bav/results/coupling.csv "-DFILE_MATCH_1=^step,t \\[s\\]"
+  ARGS solve ${work}/synth-bav --end-time 0.001)
+set_tests_properties(pipeline.cli.solve_dry_run pipeline.cli.solve_two_steps
+                     PROPERTIES FIXTURES_REQUIRED synth_bav_geometry RESOURCE_LOCK synth_bav_solve)
+set_tests_properties(pipeline.cli.solve_two_steps PROPERTIES TIMEOUT 600)
+valvesim_cli_test(solve_without_geometry
+  EXPECT -DEXIT=2 "-DMATCH_1=geometry/frame.yaml" "-DMATCH_2=run `valvesim preprocess PATIENT_DIR` first"
+  ARGS solve ${PROJECT_SOURCE_DIR}/data/patients/synthetic-bhv)
 valvesim_cli_test(preprocess_without_patient_file
   EXPECT -DEXIT=2 "-DMATCH_1=patient.yaml: the patient folder has no patient.yaml" "-DMATCH_2=valvesim synth"
   ARGS preprocess ${work})

@@ -80,6 +80,8 @@ bad_patient(yaml-syntax "patient.yaml:7: YAML syntax error" "an unclosed bracket
 bad_patient(yaml-unknown-key "patient.yaml:6: field 'patient.leaflet' .*unknown key 'leaflet'" "did you mean 'leaflets'\\?")
 bad_patient(yaml-valve-type "patient.yaml:4: field 'patient.valve_type' = quadricuspid" "Choose one of: tav, bav, bhv")
 bad_patient(yaml-leaflet-count "patient.yaml:6: field 'patient.leaflets' = \\[R, L, N\\]: a bav valve has 2 leaflets")
+bad_patient(yaml-solve-fidelity "patient.yaml:17: field 'solve.fidelity' = ultra" "Choose one of: preview, standard, fine")
+bad_patient(yaml-solve-flow "patient.yaml:17: field 'solve.peak_flow' = -5 ml/s")
 bad_patient(yaml-negative-thickness "patient.yaml:15: field 'mesh.leaflet_thickness' = -0.4 mm: is out of range")
 bad_patient(yaml-thickness-count "patient.yaml:15: .*has 2 values for 3 leaflets")
 bad_patient(yaml-bare-number "patient.yaml:15: field 'mesh.leaflet_element_size' = 0.8: is out of range \\[0.0001, 0.005\\] m")

@@ -86,6 +86,8 @@ patient yaml-syntax; sed -i 's/leaflets: \[R, L, N\]/leaflets: [R, L, N/' yaml-s
 patient yaml-unknown-key; sed -i 's/  leaflets:/  leaflet:/' yaml-unknown-key/patient.yaml
 patient yaml-valve-type; sed -i 's/valve_type: tav/valve_type: quadricuspid/' yaml-valve-type/patient.yaml
 patient yaml-leaflet-count; sed -i 's/valve_type: tav/valve_type: bav/' yaml-leaflet-count/patient.yaml
+patient yaml-solve-fidelity; printf 'solve:\n  fidelity: ultra\n' >> yaml-solve-fidelity/patient.yaml
+patient yaml-solve-flow; printf 'solve:\n  peak_flow: -5 ml/s\n' >> yaml-solve-flow/patient.yaml
 patient yaml-negative-thickness; sed -i 's/leaflet_thicknesses: .*/leaflet_thickness: -0.4 mm/' yaml-negative-thickness/patient.yaml
 patient yaml-thickness-count; sed -i 's/leaflet_thicknesses: .*/leaflet_thicknesses: [0.4 mm, 0.4 mm]/' yaml-thickness-count/patient.yaml
 patient yaml-bare-number; sed -i 's/leaflet_thicknesses: .*/leaflet_element_size: 0.8/' yaml-bare-number/patient.yaml

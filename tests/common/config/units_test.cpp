@@ -42,6 +42,8 @@ TEST(Units, ConvertsCommonCaseFileUnitsToSi) {
   EXPECT_TRUE(close(parse_quantity("4 J/(kg*K)", "m^2/(s^2*K)"), 4.0));
   EXPECT_TRUE(close(parse_quantity("1 kPa*s/ml", "kg*m^-4*s^-1"), 1e9));
   EXPECT_TRUE(close(parse_quantity("3 ms^-1", "Hz"), 3000.0));
+  // The conventional millimetre of mercury, 13.5951 g/cm^3 x 9.80665 m/s^2 x 1 mm.
+  EXPECT_TRUE(close(parse_quantity("40 mmHg", "Pa"), 40 * 13.5951e3 * 9.80665e-3));
 }
 
 TEST(Units, PrefixesBelowOneConvertWithoutRoundingDrift) {

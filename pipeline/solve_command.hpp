@@ -1,0 +1,19 @@
+#pragma once
+// `valvesim solve PATIENT_DIR`: the solve stage (docs/solve.md). Builds the coupled
+// valve-opening case from geometry/ and patient.yaml's `solve:` section into PATIENT/solve/
+// (case.yaml with the lumen and leaflet meshes in the valve frame) and runs it into
+// PATIENT/results/.
+#include <optional>
+#include <string>
+
+namespace valvesim {
+
+struct SolveCommandOptions {
+  std::string fidelity;            ///< overrides patient.yaml solve.fidelity when not empty
+  std::optional<double> end_time;  ///< overrides solve.end_time [s]
+  bool dry_run = false;            ///< write solve/ and print the case's size; do not run it
+};
+
+int run_solve_command(const std::string& patient_folder, const SolveCommandOptions& options);
+
+}  // namespace valvesim
