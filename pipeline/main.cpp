@@ -13,6 +13,7 @@
 #include "pipeline/case_command.hpp"
 #include "pipeline/preprocess_command.hpp"
 #include "pipeline/process.hpp"
+#include "pipeline/report_command.hpp"
 #include "pipeline/solve_command.hpp"
 #include "pipeline/synth_command.hpp"
 #include "pipeline/verify_command.hpp"
@@ -132,6 +133,11 @@ int main(int argc, char** argv) {
   solve->add_flag("--dry-run", solve_dry_run,
                   "write solve/case.yaml and print the case's size without running it");
 
+  auto* report = app.add_subcommand(
+      "report", "compute the valve metrics of results/ and write report/ (HTML, JSON, HDF5)");
+  std::string report_folder;
+  report->add_option("PATIENT_DIR", report_folder, "patient folder (after `valvesim solve`)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -168,6 +174,7 @@ int main(int argc, char** argv) {
       return valvesim::run_case(case_file, parse_sets(sets), case_out);
     }
     if (pre->parsed()) return valvesim::run_preprocess_command(patient_folder);
+    if (report->parsed()) return valvesim::run_report_command(report_folder);
     if (solve->parsed()) {
       valvesim::SolveCommandOptions options;
       options.fidelity = solve_fidelity;

@@ -1,5 +1,6 @@
 #include "common/io/vtk_points.hpp"
 
+#include <vtkCellData.h>
 #include <vtkDataArray.h>
 #include <vtkDataObject.h>
 #include <vtkGenericDataObjectReader.h>
@@ -39,6 +40,21 @@ VtkPointsFile from_point_set(vtkPointSet* set, const std::filesystem::path& path
     out.label.resize(static_cast<std::size_t>(n));
     for (vtkIdType i = 0; i < n; ++i) out.label[static_cast<std::size_t>(i)] = label->GetTuple1(i);
   }
+  auto copy_arrays = [](vtkFieldData* data, std::map<std::string, Eigen::MatrixXd>& into) {
+    for (int a = 0; a < data->GetNumberOfArrays(); ++a) {
+      vtkDataArray* array = vtkDataArray::SafeDownCast(data->GetAbstractArray(a));
+      if (array == nullptr || array->GetName() == nullptr) continue;
+      const int nc = array->GetNumberOfComponents();
+      const vtkIdType nt = array->GetNumberOfTuples();
+      Eigen::MatrixXd m(nc, static_cast<Eigen::Index>(nt));
+      for (vtkIdType t = 0; t < nt; ++t) {
+        for (int c = 0; c < nc; ++c) m(c, static_cast<Eigen::Index>(t)) = array->GetComponent(t, c);
+      }
+      into[array->GetName()] = std::move(m);
+    }
+  };
+  copy_arrays(set->GetPointData(), out.point_data);
+  copy_arrays(set->GetCellData(), out.cell_data);
   return out;
 }
 

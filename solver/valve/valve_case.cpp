@@ -323,11 +323,12 @@ ValveCase make_valve_case(const ValveGeometry& g, const ValveCaseSettings& s) {
   // pressure drop and the jet's history at a glance; the report samples whole planes).
   const double r = 0.5 * g.annulus_diameter;
   t += fmt::format(
-      "  output:\n    interval: {}\n    log_interval: 5\n    probes:\n"
-      "      - {{name: ventricle, point: [0, 0, {}]}}\n"
+      "  output:\n    interval: {0}\n    checkpoint_interval: {0}   # resumable (docs/solve.md)\n"
+      "    log_interval: 5\n    probes:\n"
+      "      - {{name: ventricle, point: [0, 0, {1}]}}\n"
       "      - {{name: annulus, point: [0, 0, 0]}}\n"
-      "      - {{name: leaflet_tips, point: [0, 0, {}]}}\n"
-      "      - {{name: aorta, point: [0, 0, {}]}}\n",
+      "      - {{name: leaflet_tips, point: [0, 0, {2}]}}\n"
+      "      - {{name: aorta, point: [0, 0, {3}]}}\n",
       number(s.output_interval), number(std::max(sum.z[0] + h, sum.leaflet_z_min - r)),
       number(sum.leaflet_z_max), number(std::min(sum.z[1] - h, sum.leaflet_z_max + 2 * r)));
   t += "solid:\n  mesh: {type: file, path: leaflets.vtu, length_unit: m}\n  materials:\n";
@@ -342,8 +343,11 @@ ValveCase make_valve_case(const ValveGeometry& g, const ValveCaseSettings& s) {
       "  interface: {{type: mid-surface, cells: all}}\n"
       "  accelerator: {{method: {}}}\n"
       "  tolerance: {}\n"
+      "  # converged also when the interface's RMS residual is below 1e-4 of a cell: the\n"
+      "  # fluid cannot tell positions apart that differ by far less than a cell\n"
+      "  absolute_tolerance: {}\n"
       "  max_subiterations: {}\n",
-      s.accelerator, number(fid.tolerance), s.max_subiterations);
+      s.accelerator, number(fid.tolerance), number(1e-4 * h), s.max_subiterations);
   return out;
 }
 

@@ -195,6 +195,19 @@ valvesim_cli_test(solve_two_steps
 set_tests_properties(pipeline.cli.solve_dry_run pipeline.cli.solve_two_steps
                      PROPERTIES FIXTURES_REQUIRED synth_bav_geometry RESOURCE_LOCK synth_bav_solve)
 set_tests_properties(pipeline.cli.solve_two_steps PROPERTIES TIMEOUT 600)
+# `valvesim report` on those two steps: the metrics and the three files; before a solve, an
+# error naming the missing file and the command that writes it.
+valvesim_cli_test(report_after_two_steps
+  EXPECT -DEXIT=0 "-DMATCH_1=report: patient 'synthetic-bav-2' \\(bav\\), 2 solid and 2 fluid outputs, 2 steps"
+         "-DMATCH_2=report: goa_max = [0-9.e+-]+ cm\\^2" "-DMATCH_3=report: mean_subiterations = "
+         -DFILE=${work}/synth-bav/report/report.html "-DFILE_MATCH_1=<svg" "-DFILE_MATCH_2=goa_max"
+  ARGS report ${work}/synth-bav)
+set_tests_properties(pipeline.cli.report_after_two_steps PROPERTIES DEPENDS pipeline.cli.solve_two_steps
+                     FIXTURES_REQUIRED synth_bav_geometry RESOURCE_LOCK synth_bav_solve)
+valvesim_cli_test(report_without_results
+  EXPECT -DEXIT=2 "-DMATCH_1=the report needs .*solve/case.yaml, which does not exist"
+         "-DMATCH_2=run `valvesim solve PATIENT_DIR` first"
+  ARGS report ${PROJECT_SOURCE_DIR}/data/patients/synthetic-bhv)
 valvesim_cli_test(solve_without_geometry
   EXPECT -DEXIT=2 "-DMATCH_1=geometry/frame.yaml" "-DMATCH_2=run `valvesim preprocess PATIENT_DIR` first"
   ARGS solve ${PROJECT_SOURCE_DIR}/data/patients/synthetic-bhv)
