@@ -14,6 +14,7 @@
 #include "pipeline/preprocess_command.hpp"
 #include "pipeline/process.hpp"
 #include "pipeline/report_command.hpp"
+#include "pipeline/run_command.hpp"
 #include "pipeline/solve_command.hpp"
 #include "pipeline/synth_command.hpp"
 #include "pipeline/verify_command.hpp"
@@ -132,11 +133,33 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   solve->add_flag("--dry-run", solve_dry_run,
                   "write solve/case.yaml and print the case's size without running it");
+  bool solve_resume = false;
+  solve->add_flag("--resume", solve_resume,
+                  "continue from results/checkpoint.h5 when solve/case.yaml is unchanged");
 
   auto* report = app.add_subcommand(
       "report", "compute the valve metrics of results/ and write report/ (HTML, JSON, HDF5)");
   std::string report_folder;
   report->add_option("PATIENT_DIR", report_folder, "patient folder (after `valvesim solve`)");
+
+  auto* run = app.add_subcommand(
+      "run",
+      "the whole pipeline for one patient: preprocess, solve, report (unchanged stages "
+      "are skipped, an interrupted solve resumes)");
+  std::string run_folder, run_from, run_fidelity;
+  int run_np = 1;
+  double run_end_time = -1;
+  bool run_dry = false;
+  run->add_option("PATIENT_DIR", run_folder, "patient folder (with patient.yaml)");
+  run->add_option("--from", run_from, "rerun from this stage on")
+      ->check(CLI::IsMember({"preprocess", "solve", "report"}));
+  run->add_option("--np", run_np, "MPI ranks of the solve (launched with mpirun)")
+      ->check(CLI::Range(1, 4096));
+  run->add_option("--fidelity", run_fidelity, "preview, standard or fine")
+      ->check(CLI::IsMember({"preview", "standard", "fine"}));
+  run->add_option("--end-time", run_end_time, "simulated time in seconds")
+      ->check(CLI::PositiveNumber);
+  run->add_flag("--dry-run", run_dry, "print what would run and its estimated cost");
 
   try {
     app.parse(argc, argv);
@@ -175,11 +198,24 @@ int main(int argc, char** argv) {
     }
     if (pre->parsed()) return valvesim::run_preprocess_command(patient_folder);
     if (report->parsed()) return valvesim::run_report_command(report_folder);
+    if (run->parsed()) {
+      valvesim::RunCommandOptions options;
+      options.from = run_from;
+      options.ranks = run_np;
+      options.fidelity = run_fidelity;
+      if (run_end_time > 0) options.end_time = run_end_time;
+      options.dry_run = run_dry;
+      std::error_code ec;
+      const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+      options.executable = ec ? std::string(argv[0]) : self.string();
+      return valvesim::run_pipeline_command(run_folder, options);
+    }
     if (solve->parsed()) {
       valvesim::SolveCommandOptions options;
       options.fidelity = solve_fidelity;
       if (solve_end_time > 0) options.end_time = solve_end_time;
       options.dry_run = solve_dry_run;
+      options.resume = solve_resume;
       return valvesim::run_solve_command(solve_folder, options);
     }
     if (synth->parsed()) {

@@ -2,11 +2,17 @@
 
 #include <mpi.h>
 
+#include <fmt/format.h>
 #include <exception>
 #include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
 
 #include "common/core/error.hpp"
 #include "common/core/log.hpp"
+#include "common/io/atomic_file.hpp"
+#include "common/io/checksum.hpp"
 #include "pipeline/case_command.hpp"
 #include "pipeline/process.hpp"
 #include "preprocess/patient_file.hpp"
@@ -66,15 +72,32 @@ int run_solve_command(const std::string& folder, const SolveCommandOptions& opti
       "cm^2); aortic outlet 0 Pa",
       s.inlet_pressure, s.inertance, s.annulus_area * 1e4);
 
-  // Rank 0 writes the case; every rank reads it back once it is complete.
+  // Rank 0 writes the case; every rank reads it back once it is complete. A resumed solve
+  // needs the case that wrote the checkpoint: the same text.
   const fs::path solve_folder = fs::path(folder) / "solve";
   const fs::path case_file = solve_folder / "case.yaml";
+  const fs::path results = fs::path(folder) / "results";
+  const fs::path checkpoint = results / "checkpoint.h5";
+  bool resume = false;
+  if (options.resume && fs::exists(checkpoint) && fs::exists(case_file)) {
+    std::ifstream in(case_file);
+    std::stringstream old;
+    old << in.rdbuf();
+    resume = old.str() == c.text;
+    if (!resume) log::info("solve: the case changed since the checkpoint; starting afresh");
+  }
   fluid::ensure_petsc();
   std::exception_ptr failure;
   int written = 1;
   if (is_root_process()) {
     try {
-      valve::write_valve_case(solve_folder, geometry, c);
+      if (!resume && !options.dry_run && fs::exists(results)) {
+        const fs::path previous = fs::path(folder) / "results.previous";
+        fs::remove_all(previous);
+        fs::rename(results, previous);
+        log::info("solve: moved the earlier results to {}", previous.string());
+      }
+      if (!resume) valve::write_valve_case(solve_folder, geometry, c);
     } catch (...) {
       failure = std::current_exception();
       written = 0;
@@ -88,7 +111,17 @@ int run_solve_command(const std::string& folder, const SolveCommandOptions& opti
   }
   log::info("solve: case written to {} (run it alone with `valvesim case`)", case_file.string());
   if (options.dry_run) return 0;
-  return run_case(case_file.string(), {}, (fs::path(folder) / "results").string());
+  std::map<std::string, std::string> parameters;
+  if (resume) {
+    log::info("solve: resuming from {}", checkpoint.string());
+    parameters["restart_from"] = "../results/checkpoint.h5";
+  }
+  const int status = run_case(case_file.string(), parameters, results.string());
+  if (status == 0 && is_root_process()) {
+    io::write_text_atomic(results / "solve.complete",
+                          fmt::format("case_checksum: {:016x}\n", io::file_checksum(case_file)));
+  }
+  return status;
 }
 
 }  // namespace valvesim

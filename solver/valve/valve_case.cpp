@@ -31,9 +31,9 @@ constexpr double kMm = 1e-3;
 // 1e-3, enough for the opening's shape and timing at a fraction of the subiterations.
 const std::vector<Fidelity>& presets() {
   static const std::vector<Fidelity> table = {
-      {"preview", 1.0 * kMm, 1.08, 3.0 * kMm, 5e-4, 1e-3},
-      {"standard", 0.5 * kMm, 1.05, 2.0 * kMm, 2.5e-4, 1e-4},
-      {"fine", 0.33 * kMm, 1.04, 1.5 * kMm, 1.5e-4, 1e-4},
+      {"preview", 1.0 * kMm, 1.08, 3.0 * kMm, 5e-4, 1e-3, true},
+      {"standard", 0.5 * kMm, 1.05, 2.0 * kMm, 2.5e-4, 1e-4, false},
+      {"fine", 0.33 * kMm, 1.04, 1.5 * kMm, 1.5e-4, 1e-4, false},
   };
   return table;
 }
@@ -314,6 +314,8 @@ ValveCase make_valve_case(const ValveGeometry& g, const ValveCaseSettings& s) {
        "    - name: leaflets\n"
        "      kind: thin                   # fluid on both sides; numerical thickness 2 cells\n"
        "      surface: {type: solid}       # the leaflets' mid-surface, moved by the coupling\n";
+  // `valvesim solve --resume` sets the parameter to the last checkpoint.
+  t += "  restart_from: \"${restart_from:}\"   # a checkpoint to continue from\n";
   t += fmt::format(
       "  time: {{end_time: {}, cfl: 0.5, initial_time_step: 1e-5, max_time_step: {}}}\n",
       number(s.end_time), number(fid.max_time_step));
@@ -343,11 +345,12 @@ ValveCase make_valve_case(const ValveGeometry& g, const ValveCaseSettings& s) {
       "  interface: {{type: mid-surface, cells: all}}\n"
       "  accelerator: {{method: {}}}\n"
       "  tolerance: {}\n"
-      "  # converged also when the interface's RMS residual is below 1e-4 of a cell: the\n"
-      "  # fluid cannot tell positions apart that differ by far less than a cell\n"
+      "  # converged also when the interface's RMS residual is below 1e-4 of a cell\n"
       "  absolute_tolerance: {}\n"
-      "  max_subiterations: {}\n",
-      s.accelerator, number(fid.tolerance), number(1e-4 * h), s.max_subiterations);
+      "  max_subiterations: {}\n"
+      "  on_max_subiterations: {}   # warn: accept the step, counted as not converged\n",
+      s.accelerator, number(fid.tolerance), number(1e-4 * h), s.max_subiterations,
+      fid.accept_unconverged ? "warn" : "error");
   return out;
 }
 

@@ -204,6 +204,29 @@ valvesim_cli_test(report_after_two_steps
   ARGS report ${work}/synth-bav)
 set_tests_properties(pipeline.cli.report_after_two_steps PROPERTIES DEPENDS pipeline.cli.solve_two_steps
                      FIXTURES_REQUIRED synth_bav_geometry RESOURCE_LOCK synth_bav_solve)
+# `valvesim run` on a copy of the bundled TAV: the three stages (two coupled steps), then the
+# same command again skips each stage (inputs unchanged), and a dry run from the solve on.
+add_test(NAME pipeline.cli.run_copy_demo
+         COMMAND sh -c "rm -rf '${work}/run-tav' && cp -r '${PROJECT_SOURCE_DIR}/data/patients/synthetic-tav' '${work}/run-tav'")
+set_tests_properties(pipeline.cli.run_copy_demo PROPERTIES LABELS unit FIXTURES_SETUP run_tav)
+valvesim_cli_test(run_two_steps
+  EXPECT -DEXIT=0 "-DMATCH_1=run: \\[1/3\\] preprocess: running" "-DMATCH_2=run: \\[3/3\\] report: running"
+         "-DMATCH_3=run: done; the report is .*run-tav/report/report.html"
+         -DFILE=${work}/run-tav/report/metrics.json "-DFILE_MATCH_1=\"goa_max\""
+  ARGS run ${work}/run-tav --end-time 0.001)
+valvesim_cli_test(run_skips_unchanged_stages
+  EXPECT -DEXIT=0 "-DMATCH_1=\\[1/3\\] preprocess: up to date" "-DMATCH_2=\\[2/3\\] solve: up to date"
+         "-DMATCH_3=\\[3/3\\] report: up to date"
+  ARGS run ${work}/run-tav --end-time 0.001)
+valvesim_cli_test(run_dry_run_from_solve
+  EXPECT -DEXIT=0 "-DMATCH_1=\\[1/3\\] preprocess: skipped \\(--from solve\\)"
+         "-DMATCH_2=\\[2/3\\] solve: would run \\([0-9]+ cells, >= [0-9]+ steps: about [0-9]+ min on 2 ranks\\)"
+         "-DMATCH_3=\\[3/3\\] report: would run"
+  ARGS run ${work}/run-tav --from solve --np 2 --dry-run)
+set_tests_properties(pipeline.cli.run_two_steps PROPERTIES TIMEOUT 600 FIXTURES_SETUP run_tav_done
+                     FIXTURES_REQUIRED run_tav)
+set_tests_properties(pipeline.cli.run_skips_unchanged_stages pipeline.cli.run_dry_run_from_solve
+                     PROPERTIES FIXTURES_REQUIRED run_tav_done)
 valvesim_cli_test(report_without_results
   EXPECT -DEXIT=2 "-DMATCH_1=the report needs .*solve/case.yaml, which does not exist"
          "-DMATCH_2=run `valvesim solve PATIENT_DIR` first"
