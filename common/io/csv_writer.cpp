@@ -5,6 +5,8 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <string>
 #include <iterator>
 #include <stdexcept>
 #include <system_error>
@@ -132,6 +134,43 @@ void CsvWriter::close() {
                     "; the table is complete in the .partial file",
                 file_context(path_), kWriteFix);
   }
+}
+
+std::vector<std::vector<double>> rows_until(const std::filesystem::path& path,
+                                            const std::vector<std::string>& columns,
+                                            std::size_t time_column, double until) {
+  std::filesystem::path file = path;
+  file += ".partial";
+  if (!std::filesystem::exists(file)) file = path;
+  std::vector<std::vector<double>> out;
+  std::ifstream in(file);
+  std::string line;
+  if (!in || !std::getline(in, line)) return out;
+  std::string header;
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    if (c > 0) header += ',';
+    header += quote_if_needed(columns[c]);
+  }
+  if (line != header) return out;
+  const double limit = until + 1e-12 * std::abs(until);
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::size_t start = 0;
+    bool ok = true;
+    while (ok && start <= line.size()) {
+      const std::size_t comma = std::min(line.find(',', start), line.size());
+      const std::string cell = line.substr(start, comma - start);
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      ok = !cell.empty() && end == cell.c_str() + cell.size();
+      row.push_back(v);
+      start = comma + 1;
+    }
+    if (!ok || row.size() != columns.size() || time_column >= row.size()) return {};
+    if (row[time_column] > limit) break;
+    out.push_back(std::move(row));
+  }
+  return out;
 }
 
 }  // namespace valvesim::io

@@ -52,4 +52,13 @@ class CsvWriter {
   std::size_t rows_ = 0;
 };
 
+/// The rows of an earlier run's table at `path` (its ".partial" file when there is one, else
+/// the file) whose column `time_column` is <= `until` (plus 1e-12 relative), for a restarted
+/// run to write again before its own rows, so that the table stays whole. Rows that are
+/// not numbers or not `columns` long, and a header that is not `columns`, give nothing
+/// (a table of another case). No file: nothing.
+std::vector<std::vector<double>> rows_until(const std::filesystem::path& path,
+                                            const std::vector<std::string>& columns,
+                                            std::size_t time_column, double until);
+
 }  // namespace valvesim::io

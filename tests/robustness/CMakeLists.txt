@@ -182,6 +182,12 @@ add_test(NAME robustness.killed-preprocess
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/killed_run.sh $<TARGET_FILE:valvesim> ${in}/killed)
 set_tests_properties(robustness.killed-preprocess PROPERTIES LABELS robustness FIXTURES_REQUIRED bad_inputs
                                                              TIMEOUT ${long})
+# `valvesim run` killed with kill -9 during the solve (after its first checkpoint) resumes
+# with the same command and reports what the uninterrupted run reports, byte for byte.
+add_test(NAME robustness.killed-solve
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/killed_solve.sh $<TARGET_FILE:valvesim>
+                 ${PROJECT_SOURCE_DIR}/data/patients/synthetic-tav ${CMAKE_CURRENT_BINARY_DIR}/killed-solve)
+set_tests_properties(robustness.killed-solve PROPERTIES LABELS robustness TIMEOUT ${long})
 
 # --- determinism ---------------------------------------------------------------------------
 # The same input on the same rank count gives bitwise identical results (determinism.sh

@@ -471,7 +471,18 @@ void FluidCase::run(CoupledStep* coupled) {
                                        "helmholtz_iterations_w",
                                        "max_divergence",
                                        "max_du_dt [m/s^2]"};
-      outputs_->steps = std::make_unique<io::CsvWriter>(output_folder_ / "steps.csv", cols);
+      // A restart into the folder of the run it continues keeps that run's rows up to the
+      // checkpoint, so the tables stay whole (as the XDMF series does).
+      auto table = [&](const char* name, const std::vector<std::string>& columns,
+                       std::size_t time_column) {
+        const std::filesystem::path path = output_folder_ / name;
+        const auto old = restart.empty() ? std::vector<std::vector<double>>{}
+                                         : io::rows_until(path, columns, time_column, s.time());
+        auto w = std::make_unique<io::CsvWriter>(path, columns);
+        for (const auto& row : old) w->row(row);
+        return w;
+      };
+      outputs_->steps = table("steps.csv", cols, 1);
       if (!bodies_->empty()) {
         std::vector<std::string> bc = {"t [s]"};
         for (const auto& b : node_.list("bodies"))
@@ -482,21 +493,21 @@ void FluidCase::run(CoupledStep* coupled) {
               for (const char* q : {"cv Fx [N]", "cv Fy [N]", "cv Fz [N]"})
                 bc.push_back(b.string("name") + " " + q);
           }
-        outputs_->bodies = std::make_unique<io::CsvWriter>(output_folder_ / "bodies.csv", bc);
+        outputs_->bodies = table("bodies.csv", bc, 0);
       }
       if (!probes_.empty()) {
         std::vector<std::string> pc = {"t [s]"};
         for (const auto& p : probes_)
           for (const char* q : {"u [m/s]", "v [m/s]", "w [m/s]", "p [Pa]"})
             pc.push_back(p.name + " " + q);
-        outputs_->probes = std::make_unique<io::CsvWriter>(output_folder_ / "probes.csv", pc);
+        outputs_->probes = table("probes.csv", pc, 0);
       }
       if (!planes.empty()) {
         std::vector<std::string> pc = {"t [s]"};
         for (const auto& p : planes)
           for (const char* q : {"u [m/s]", "v [m/s]", "w [m/s]", "p [Pa]"})
             pc.push_back(p.string("name") + " mean " + q);
-        outputs_->planes = std::make_unique<io::CsvWriter>(output_folder_ / "planes.csv", pc);
+        outputs_->planes = table("planes.csv", pc, 0);
       }
     }
     if (out.boolean("fields") && root) {
