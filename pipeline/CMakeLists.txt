@@ -1,6 +1,7 @@
 # pipeline/: the valvesim command. CLI11 is included in main.cpp only.
 add_library(valvesim_commands verify_command.cpp case_command.cpp synth_command.cpp preprocess_command.cpp
-  solve_command.cpp report_command.cpp run_command.cpp)
+  solve_command.cpp report_command.cpp run_command.cpp
+  cohort_command.cpp)
 valvesim_target_defaults(valvesim_commands)
 target_link_libraries(valvesim_commands PUBLIC valvesim_core
   PRIVATE valvesim_solid_verify valvesim_solid_case valvesim_fluid_verify valvesim_fluid_case valvesim_fsi_case valvesim_fsi_verify valvesim_preprocess valvesim_config valvesim_io yaml-cpp valvesim_valve valvesim_report valvesim_preprocess_io

@@ -11,6 +11,7 @@
 #include "common/core/error.hpp"
 #include "common/core/log.hpp"
 #include "pipeline/case_command.hpp"
+#include "pipeline/cohort_command.hpp"
 #include "pipeline/preprocess_command.hpp"
 #include "pipeline/process.hpp"
 #include "pipeline/report_command.hpp"
@@ -161,6 +162,27 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   run->add_flag("--dry-run", run_dry, "print what would run and its estimated cost");
 
+  auto* cohort = app.add_subcommand(
+      "cohort", "run a cohort of patients and compare their groups (e.g. BAV and TAV)");
+  std::string cohort_file, cohort_fidelity, cohort_out;
+  int cohort_jobs = 0;
+  double cohort_end_time = -1;
+  bool cohort_slurm = false, cohort_collect = false;
+  cohort->add_option("COHORT", cohort_file, "cohort file (.yaml; docs/cohort.md)");
+  cohort->add_option("--jobs", cohort_jobs, "patients at once (default: cores / ranks)")
+      ->check(CLI::Range(1, 1024));
+  auto* slurm_flag = cohort->add_flag(
+      "--slurm", cohort_slurm, "write a Slurm job array script (cohort.slurm) instead of running");
+  cohort
+      ->add_flag("--collect", cohort_collect,
+                 "only build the comparison from the patients' reports (after a Slurm run)")
+      ->excludes(slurm_flag);
+  cohort->add_option("--fidelity", cohort_fidelity, "preview, standard or fine")
+      ->check(CLI::IsMember({"preview", "standard", "fine"}));
+  cohort->add_option("--end-time", cohort_end_time, "simulated time in seconds")
+      ->check(CLI::PositiveNumber);
+  cohort->add_option("--output", cohort_out, "output folder (default cohort/<name>)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -198,6 +220,19 @@ int main(int argc, char** argv) {
     }
     if (pre->parsed()) return valvesim::run_preprocess_command(patient_folder);
     if (report->parsed()) return valvesim::run_report_command(report_folder);
+    if (cohort->parsed()) {
+      valvesim::CohortCommandOptions options;
+      options.jobs = cohort_jobs;
+      options.slurm = cohort_slurm;
+      options.collect = cohort_collect;
+      options.fidelity = cohort_fidelity;
+      if (cohort_end_time > 0) options.end_time = cohort_end_time;
+      options.output = cohort_out;
+      std::error_code ec;
+      const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+      options.executable = ec ? std::string(argv[0]) : self.string();
+      return valvesim::run_cohort_command(cohort_file, options);
+    }
     if (run->parsed()) {
       valvesim::RunCommandOptions options;
       options.from = run_from;

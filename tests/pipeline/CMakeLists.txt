@@ -227,6 +227,35 @@ set_tests_properties(pipeline.cli.run_two_steps PROPERTIES TIMEOUT 600 FIXTURES_
                      FIXTURES_REQUIRED run_tav)
 set_tests_properties(pipeline.cli.run_skips_unchanged_stages pipeline.cli.run_dry_run_from_solve
                      PROPERTIES FIXTURES_REQUIRED run_tav_done)
+# `valvesim cohort`: two synthetic patients (one TAV, one BAV of the demo cohort) and one
+# whose patient.yaml is broken, one step each: the broken one is listed with its reason, the
+# others compared; --slurm writes the job array instead; a misspelt key is an error.
+set(cohort_dir ${work}/cohort-test)
+file(MAKE_DIRECTORY ${cohort_dir}/broken)
+file(WRITE ${cohort_dir}/broken/patient.yaml "patient:\n  id: broken\n  valve_type: tav\n")
+file(WRITE ${cohort_dir}/cohort.yaml
+  "name: test\npatients:\n"
+  "  - {synth: ${PROJECT_SOURCE_DIR}/data/cohorts/demo/tav-21mm.yaml, group: TAV}\n"
+  "  - {synth: ${PROJECT_SOURCE_DIR}/data/cohorts/demo/bav-rn.yaml, group: BAV}\n"
+  "  - {path: broken, group: TAV}\n")
+file(WRITE ${cohort_dir}/misspelt.yaml "name: x\npatients:\n  - {path: broken, grup: TAV}\n")
+valvesim_cli_test(cohort_runs_and_compares
+  EXPECT -DEXIT=0 "-DMATCH_1=cohort 'test': 3 patients in 2 groups"
+         "-DMATCH_2=cohort: \\[[0-9]/3\\] broken failed \\(exit status 2: .*patient.yaml.*\\); continuing"
+         "-DMATCH_3=cohort: 2 of 3 patients with a report"
+         -DFILE=${cohort_dir}/out/cohort.csv "-DFILE_MATCH_1=^patient,group,folder,status,reason,goa_max"
+         "-DFILE_MATCH_2=\ndemo-tav-21mm,TAV,[^\n]*,ok,,[0-9.e-]+," "-DFILE_MATCH_3=\nbroken,TAV,[^\n]*,failed,"
+  ARGS cohort ${cohort_dir}/cohort.yaml --end-time 0.0005 --jobs 2 --output ${cohort_dir}/out)
+set_tests_properties(pipeline.cli.cohort_runs_and_compares PROPERTIES TIMEOUT 900)
+valvesim_cli_test(cohort_slurm_script
+  EXPECT -DEXIT=0 "-DMATCH_1=wrote .*cohort.slurm \\(3 array tasks\\)"
+         -DFILE=${cohort_dir}/slurm/cohort.slurm "-DFILE_MATCH_1=#SBATCH --array=0-2"
+         "-DFILE_MATCH_2=run \"\\$\\{patients\\[\\$SLURM_ARRAY_TASK_ID\\]\\}\" '--fidelity' 'preview'"
+  ARGS cohort ${cohort_dir}/cohort.yaml --slurm --output ${cohort_dir}/slurm)
+set_tests_properties(pipeline.cli.cohort_slurm_script PROPERTIES DEPENDS pipeline.cli.cohort_runs_and_compares)
+valvesim_cli_test(cohort_misspelt_key
+  EXPECT -DEXIT=2 "-DMATCH_1=misspelt.yaml:3: .*unknown key 'grup'" "-DMATCH_2=did you mean 'group'\\?"
+  ARGS cohort ${cohort_dir}/misspelt.yaml)
 valvesim_cli_test(report_without_results
   EXPECT -DEXIT=2 "-DMATCH_1=the report needs .*solve/case.yaml, which does not exist"
          "-DMATCH_2=run `valvesim solve PATIENT_DIR` first"
