@@ -492,6 +492,28 @@ ValveReport compute_valve_report(const fs::path& folder) {
       r.notes.push_back("The valve did not open (GOA 0): no Reynolds numbers or EOA.");
     }
   }
+  // ISO 5840 EOA over the simulated forward flow: q_RMS of the annulus flow and the mean
+  // pressure drop between the axis probes over the field times with forward flow.
+  if (!r.fluid_time.empty() && !r.step_time.empty()) {
+    const auto& q = series(r.fluid, "flow_rate", "", "").values;
+    const MetricSeries* dp = nullptr;
+    for (const MetricSeries& s : r.steps) {
+      if (s.name == "pressure_drop") dp = &s;
+    }
+    const double q_rms = forward_flow_rms(r.fluid_time, q);
+    double dp_sum = 0;
+    int dp_n = 0;
+    for (std::size_t i = 0; dp != nullptr && i < r.fluid_time.size(); ++i) {
+      if (!(q[i] > 0)) continue;
+      dp_sum += interpolate(r.step_time, dp->values, r.fluid_time[i]);
+      ++dp_n;
+    }
+    const double dp_mean = dp_n > 0 ? dp_sum / dp_n : kNaN;
+    add("eoa_iso", q_rms > 0 && dp_mean > 0 ? eoa_iso_cm2(q_rms, dp_mean, rho * 1e-3) : kNaN,
+        "cm^2",
+        "ISO 5840: q_RMS / (51.6 sqrt(dp / rho)) over the simulated forward flow (q through "
+        "z = 0 in ml/s, dp the mean ventricle - aorta probe drop in mmHg, rho in g/cm^3)");
+  }
   if (!r.step_time.empty()) {
     const auto& s = series(r.steps, "subiterations", "", "").values;
     double sum = 0;

@@ -17,6 +17,7 @@ valvesim_cli_test(version
 
 valvesim_cli_test(help_lists_subcommands
   EXPECT -DEXIT=0 "-DMATCH_1=\n  verify +run a verification suite" "-DMATCH_2=\n  case +run a solver case"
+         "-DMATCH_3=\n  solve +build the coupled valve-opening case" "-DMATCH_4=\n  cohort +run a cohort of patients"
   ARGS --help)
 
 valvesim_cli_test(verify_unknown_suite
@@ -194,7 +195,8 @@ valvesim_cli_test(solve_two_steps
   ARGS solve ${work}/synth-bav --end-time 0.001)
 set_tests_properties(pipeline.cli.solve_dry_run pipeline.cli.solve_two_steps
                      PROPERTIES FIXTURES_REQUIRED synth_bav_geometry RESOURCE_LOCK synth_bav_solve)
-set_tests_properties(pipeline.cli.solve_two_steps PROPERTIES TIMEOUT 600)
+set_tests_properties(pipeline.cli.solve_two_steps PROPERTIES TIMEOUT 600
+                     FIXTURES_SETUP synth_bav_results)
 # `valvesim report` on those two steps: the metrics and the three files; before a solve, an
 # error naming the missing file and the command that writes it.
 valvesim_cli_test(report_after_two_steps
@@ -202,8 +204,9 @@ valvesim_cli_test(report_after_two_steps
          "-DMATCH_2=report: goa_max = [0-9.e+-]+ cm\\^2" "-DMATCH_3=report: mean_subiterations = "
          -DFILE=${work}/synth-bav/report/report.html "-DFILE_MATCH_1=<svg" "-DFILE_MATCH_2=goa_max"
   ARGS report ${work}/synth-bav)
-set_tests_properties(pipeline.cli.report_after_two_steps PROPERTIES DEPENDS pipeline.cli.solve_two_steps
-                     FIXTURES_REQUIRED synth_bav_geometry RESOURCE_LOCK synth_bav_solve)
+set_tests_properties(pipeline.cli.report_after_two_steps PROPERTIES
+                     FIXTURES_REQUIRED "synth_bav_geometry;synth_bav_results"
+                     RESOURCE_LOCK synth_bav_solve)
 # `valvesim run` on a copy of the bundled TAV: the three stages (two coupled steps), then the
 # same command again skips each stage (inputs unchanged), and a dry run from the solve on.
 add_test(NAME pipeline.cli.run_copy_demo
