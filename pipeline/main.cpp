@@ -32,6 +32,13 @@ std::string default_data_dir() {
   return VALVESIM_DATA_DIR;
 }
 
+// This program's path, for the commands that start it again (mpirun, cohort jobs).
+std::string self_executable(const char* argv0) {
+  std::error_code ec;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(argv0) : self.string();
+}
+
 std::map<std::string, std::string> parse_sets(const std::vector<std::string>& sets) {
   std::map<std::string, std::string> out;
   for (const auto& s : sets) {
@@ -228,9 +235,7 @@ int main(int argc, char** argv) {
       options.fidelity = cohort_fidelity;
       if (cohort_end_time > 0) options.end_time = cohort_end_time;
       options.output = cohort_out;
-      std::error_code ec;
-      const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
-      options.executable = ec ? std::string(argv[0]) : self.string();
+      options.executable = self_executable(argv[0]);
       return valvesim::run_cohort_command(cohort_file, options);
     }
     if (run->parsed()) {
@@ -240,9 +245,7 @@ int main(int argc, char** argv) {
       options.fidelity = run_fidelity;
       if (run_end_time > 0) options.end_time = run_end_time;
       options.dry_run = run_dry;
-      std::error_code ec;
-      const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
-      options.executable = ec ? std::string(argv[0]) : self.string();
+      options.executable = self_executable(argv[0]);
       return valvesim::run_pipeline_command(run_folder, options);
     }
     if (solve->parsed()) {

@@ -32,15 +32,6 @@ namespace {
 
 const std::array<const char*, 3> kStages = {"preprocess", "solve", "report"};
 
-// FNV-1a 64 over text (the same hash as io::file_checksum uses for bytes).
-std::uint64_t fnv(const std::string& text, std::uint64_t h = 1469598103934665603ull) {
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
 // The checksum of a stage's inputs: its files' names and checksums, its settings and the
 // software version. Missing files enter as "missing".
 std::string inputs_checksum(const fs::path& folder, const std::vector<fs::path>& files,
@@ -51,7 +42,7 @@ std::string inputs_checksum(const fs::path& folder, const std::vector<fs::path>&
     text += f.string() + " " +
             (fs::exists(p) ? fmt::format("{:016x}", io::file_checksum(p)) : "missing") + "\n";
   }
-  return fmt::format("{:016x}", fnv(text));
+  return fmt::format("{:016x}", io::text_checksum(text));
 }
 
 std::vector<fs::path> stage_inputs(const std::string& stage, const preprocess::PatientFile& p) {

@@ -11,21 +11,33 @@
 
 namespace valvesim::io {
 
+namespace {
+constexpr std::uint64_t kFnvOffsetBasis = 0xcbf29ce484222325ULL;  // FNV-1a 64-bit
+
+std::uint64_t fnv1a64(const char* data, std::size_t size, std::uint64_t hash) {
+  for (std::size_t i = 0; i < size; ++i) {
+    hash ^= static_cast<unsigned char>(data[i]);
+    hash *= 0x100000001b3ULL;  // FNV 64-bit prime
+  }
+  return hash;
+}
+}  // namespace
+
+std::uint64_t text_checksum(const std::string& text) {
+  return fnv1a64(text.data(), text.size(), kFnvOffsetBasis);
+}
+
 std::uint64_t file_checksum(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) {
     throw Error("cannot open the file to compute its checksum", file_context(file),
                 "check that the file exists and is readable");
   }
-  std::uint64_t hash = 0xcbf29ce484222325ULL;  // FNV-1a 64-bit offset basis
+  std::uint64_t hash = kFnvOffsetBasis;
   std::array<char, 1 << 16> buffer{};
   while (in) {
     in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-    const std::streamsize n = in.gcount();
-    for (std::streamsize i = 0; i < n; ++i) {
-      hash ^= static_cast<unsigned char>(buffer[static_cast<std::size_t>(i)]);
-      hash *= 0x100000001b3ULL;  // FNV 64-bit prime
-    }
+    hash = fnv1a64(buffer.data(), static_cast<std::size_t>(in.gcount()), hash);
   }
   if (in.bad()) throw Error("reading the file failed", file_context(file), "check the disk");
   return hash;

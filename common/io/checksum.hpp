@@ -13,6 +13,8 @@
 
 namespace valvesim::io {
 
+/// FNV-1a (64 bit) of a text's bytes (e.g. a stage's input description).
+std::uint64_t text_checksum(const std::string& text);
 /// FNV-1a (64 bit) of the file's bytes. @throws valvesim::Error when it cannot be read.
 std::uint64_t file_checksum(const std::filesystem::path& file);
 

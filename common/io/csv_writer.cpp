@@ -6,9 +6,9 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <string>
 #include <iterator>
 #include <stdexcept>
+#include <string>
 #include <system_error>
 #include <utility>
 
@@ -19,16 +19,6 @@ namespace valvesim::io {
 namespace {
 
 const char* const kWriteFix = "check that the folder is writable and the disk is not full";
-
-std::string quote_if_needed(const std::string& name) {
-  if (name.find_first_of(",\"\r\n") == std::string::npos) return name;
-  std::string out = "\"";
-  for (char c : name) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  return out + "\"";
-}
 
 void append_value(std::string& line, double v) {
   if (std::isnan(v)) {
@@ -41,6 +31,16 @@ void append_value(std::string& line, double v) {
 }
 
 }  // namespace
+
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
 
 CsvWriter::CsvWriter(std::filesystem::path path, std::vector<std::string> columns)
     : path_(std::move(path)), columns_(std::move(columns)) {
@@ -59,7 +59,7 @@ CsvWriter::CsvWriter(std::filesystem::path path, std::vector<std::string> column
   std::string header;
   for (std::size_t i = 0; i < columns_.size(); ++i) {
     if (i > 0) header += ',';
-    header += quote_if_needed(columns_[i]);
+    header += csv_field(columns_[i]);
   }
   header += '\n';
   if (std::fputs(header.c_str(), file_) == EOF || std::fflush(file_) != 0) {
@@ -149,7 +149,7 @@ std::vector<std::vector<double>> rows_until(const std::filesystem::path& path,
   std::string header;
   for (std::size_t c = 0; c < columns.size(); ++c) {
     if (c > 0) header += ',';
-    header += quote_if_needed(columns[c]);
+    header += csv_field(columns[c]);
   }
   if (line != header) return out;
   const double limit = until + 1e-12 * std::abs(until);

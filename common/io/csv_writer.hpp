@@ -52,6 +52,10 @@ class CsvWriter {
   std::size_t rows_ = 0;
 };
 
+/// A CSV field as written: quoted (RFC 4180, inner quotes doubled) when it contains ',',
+/// '"' or a line break, else unchanged.
+std::string csv_field(const std::string& text);
+
 /// The rows of an earlier run's table at `path` (its ".partial" file when there is one, else
 /// the file) whose column `time_column` is <= `until` (plus 1e-12 relative), for a restarted
 /// run to write again before its own rows, so that the table stays whole. Rows that are

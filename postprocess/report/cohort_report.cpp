@@ -12,6 +12,7 @@
 
 #include "common/core/log.hpp"
 #include "common/io/atomic_file.hpp"
+#include "common/io/csv_writer.hpp"
 #include "common/io/hdf5_file.hpp"
 #include "common/io/xml_escape.hpp"
 #include "postprocess/cohort/statistics.hpp"
@@ -26,16 +27,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e"};
-
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  return out + "\"";
-}
 
 std::string number(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : ""; }
 
@@ -95,12 +86,12 @@ int write_cohort_report(const fs::path& output, const std::string& name,
 
   // cohort.csv: one row per patient.
   std::string csv = "patient,group,folder,status,reason";
-  for (const std::string& m : metrics) csv += "," + csv_field(m);
+  for (const std::string& m : metrics) csv += "," + io::csv_field(m);
   csv += "\n";
   for (std::size_t i = 0; i < patients.size(); ++i) {
-    csv += csv_field(loaded[i].id) + "," + csv_field(patients[i].group) + "," +
-           csv_field(patients[i].folder.string()) + "," + patients[i].status + "," +
-           csv_field(patients[i].reason);
+    csv += io::csv_field(loaded[i].id) + "," + io::csv_field(patients[i].group) + "," +
+           io::csv_field(patients[i].folder.string()) + "," + patients[i].status + "," +
+           io::csv_field(patients[i].reason);
     for (const std::string& m : metrics) csv += "," + number(value(i, m));
     csv += "\n";
   }
