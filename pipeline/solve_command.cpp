@@ -78,15 +78,17 @@ int run_solve_command(const std::string& folder, const SolveCommandOptions& opti
   const fs::path case_file = solve_folder / "case.yaml";
   const fs::path results = fs::path(folder) / "results";
   const fs::path checkpoint = results / "checkpoint.h5";
-  bool resume = false;
-  if (options.resume && fs::exists(checkpoint) && fs::exists(case_file)) {
+  // Rank 0 decides (before it moves or writes anything) and tells the others.
+  fluid::ensure_petsc();
+  int resume = 0;
+  if (is_root_process() && options.resume && fs::exists(checkpoint) && fs::exists(case_file)) {
     std::ifstream in(case_file);
     std::stringstream old;
     old << in.rdbuf();
-    resume = old.str() == c.text;
-    if (!resume) log::info("solve: the case changed since the checkpoint; starting afresh");
+    resume = old.str() == c.text ? 1 : 0;
+    if (resume == 0) log::info("solve: the case changed since the checkpoint; starting afresh");
   }
-  fluid::ensure_petsc();
+  MPI_Bcast(&resume, 1, MPI_INT, 0, MPI_COMM_WORLD);
   std::exception_ptr failure;
   int written = 1;
   if (is_root_process()) {
@@ -109,7 +111,9 @@ int run_solve_command(const std::string& folder, const SolveCommandOptions& opti
     throw Error("rank 0 could not write the case into " + solve_folder.string(),
                 {.file = solve_folder.string()}, "see rank 0's error");
   }
-  log::info("solve: case written to {} (run it alone with `valvesim case`)", case_file.string());
+  if (resume == 0) {
+    log::info("solve: case written to {} (run it alone with `valvesim case`)", case_file.string());
+  }
   if (options.dry_run) return 0;
   std::map<std::string, std::string> parameters;
   if (resume) {
