@@ -31,9 +31,9 @@ constexpr double kMm = 1e-3;
 // 1e-3, enough for the opening's shape and timing at a fraction of the subiterations.
 const std::vector<Fidelity>& presets() {
   static const std::vector<Fidelity> table = {
-      {"preview", 1.0 * kMm, 1.08, 3.0 * kMm, 5e-4, 1e-3, true},
-      {"standard", 0.5 * kMm, 1.05, 2.0 * kMm, 2.5e-4, 1e-4, false},
-      {"fine", 0.33 * kMm, 1.04, 1.5 * kMm, 1.5e-4, 1e-4, false},
+      {"preview", 1.0 * kMm, 1.08, 3.0 * kMm, 5e-4, 1e-3},
+      {"standard", 0.5 * kMm, 1.05, 2.0 * kMm, 2.5e-4, 1e-4},
+      {"fine", 0.33 * kMm, 1.04, 1.5 * kMm, 1.5e-4, 1e-4},
   };
   return table;
 }
@@ -347,10 +347,8 @@ ValveCase make_valve_case(const ValveGeometry& g, const ValveCaseSettings& s) {
       "  tolerance: {}\n"
       "  # converged also when the interface's RMS residual is below 1e-4 of a cell\n"
       "  absolute_tolerance: {}\n"
-      "  max_subiterations: {}\n"
-      "  on_max_subiterations: {}   # warn: accept the step, counted as not converged\n",
-      s.accelerator, number(fid.tolerance), number(1e-4 * h), s.max_subiterations,
-      fid.accept_unconverged ? "warn" : "error");
+      "  max_subiterations: {}\n",
+      s.accelerator, number(fid.tolerance), number(1e-4 * h), s.max_subiterations);
   return out;
 }
 

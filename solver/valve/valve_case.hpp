@@ -32,9 +32,6 @@ struct Fidelity {
   double max_spacing = 0;    ///< largest cell towards inlet and outlet [m]
   double max_time_step = 0;  ///< upper bound of the CFL-controlled step [s]
   double tolerance = 0;      ///< relative tolerance of the coupling subiterations
-  /// A step whose subiterations stall above the tolerance is accepted (and counted as not
-  /// converged in the statistics) instead of being cut back.
-  bool accept_unconverged = false;
 };
 
 /// `preview`, `standard` or `fine` (docs/solve.md lists them with their cost); any other
