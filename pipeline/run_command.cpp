@@ -146,10 +146,10 @@ int run_pipeline_command(const std::string& folder_arg, const RunCommandOptions&
       if (stage == "solve" && fs::exists(folder / "geometry" / "frame.yaml")) {
         // Estimate: cells x steps x ~8 subiterations x 1.3e-5 s per cell and subiteration
         // on one rank (the bundled TAV's preview measured 6.5e-6 s on 2 ranks, docs/run.md).
-        valve::ValveCaseSettings s;
-        s.fidelity = valve::fidelity_preset(options.fidelity.empty() ? patient.solve.fidelity
-                                                                     : options.fidelity);
-        s.end_time = options.end_time ? *options.end_time : patient.solve.end_time;
+        SolveCommandOptions so;
+        so.fidelity = options.fidelity;
+        so.end_time = options.end_time;
+        const valve::ValveCaseSettings s = valvesim::solve_settings(patient.solve, so);
         const valve::ValveCase c =
             valve::make_valve_case(valve::read_valve_geometry(folder / "geometry"), s);
         const double steps = std::ceil(s.end_time / s.fidelity.max_time_step);

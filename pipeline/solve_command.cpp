@@ -23,10 +23,8 @@ namespace valvesim {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-valve::ValveCaseSettings settings_from(const preprocess::SolveSection& s,
-                                       const SolveCommandOptions& options) {
+valve::ValveCaseSettings solve_settings(const preprocess::SolveSection& s,
+                                        const SolveCommandOptions& options) {
   valve::ValveCaseSettings out;
   out.fidelity = valve::fidelity_preset(options.fidelity.empty() ? s.fidelity : options.fidelity);
   out.end_time = options.end_time ? *options.end_time : s.end_time;
@@ -46,8 +44,6 @@ valve::ValveCaseSettings settings_from(const preprocess::SolveSection& s,
   return out;
 }
 
-}  // namespace
-
 int run_solve_command(const std::string& folder, const SolveCommandOptions& options) {
   if (folder.empty()) {
     throw Error("no patient folder given", {.field = "PATIENT_DIR"},
@@ -55,7 +51,7 @@ int run_solve_command(const std::string& folder, const SolveCommandOptions& opti
                 "of `valvesim preprocess`; docs/solve.md)");
   }
   const preprocess::PatientFile patient = preprocess::read_patient_file(folder);
-  const valve::ValveCaseSettings settings = settings_from(patient.solve, options);
+  const valve::ValveCaseSettings settings = solve_settings(patient.solve, options);
   log::info("solve: patient '{}' ({}), {} fidelity, {:.0f} ms", patient.id, patient.valve_type,
             settings.fidelity.name, settings.end_time * 1e3);
   const valve::ValveGeometry geometry = valve::read_valve_geometry(fs::path(folder) / "geometry");

@@ -7,6 +7,9 @@
 #include <optional>
 #include <string>
 
+#include "preprocess/patient_file.hpp"
+#include "solver/valve/valve_case.hpp"
+
 namespace valvesim {
 
 struct SolveCommandOptions {
@@ -17,6 +20,11 @@ struct SolveCommandOptions {
   /// solve/case.yaml text); otherwise start afresh.
   bool resume = false;
 };
+
+/// The case settings of patient.yaml's `solve:` section with the command line's fidelity
+/// and end time over them (the solve stage's and `valvesim run --dry-run`'s).
+valve::ValveCaseSettings solve_settings(const preprocess::SolveSection& solve,
+                                        const SolveCommandOptions& options);
 
 int run_solve_command(const std::string& patient_folder, const SolveCommandOptions& options);
 
