@@ -156,8 +156,12 @@ PatientFile read_patient_file(const std::filesystem::path& folder) {
   for (const config::Node& c : root.list("pointcloud")) {
     PointCloudInput input;
     input.file = folder / c.string("file");
-    if (!std::filesystem::exists(input.file)) {
-      throw Error("the point-cloud file " + input.file.string() + " does not exist",
+    // The error_code form: a path the system cannot even look up (too long, a component
+    // that is a file) is reported like a missing file instead of throwing filesystem_error.
+    std::error_code ec;
+    if (!std::filesystem::exists(input.file, ec)) {
+      throw Error("the point-cloud file " + input.file.string() + " does not exist" +
+                      (ec ? " (" + ec.message() + ")" : ""),
                   c.where("file"), "check the path (relative to the patient folder)");
     }
     if (c.has("structure")) {
@@ -210,7 +214,8 @@ PatientFile read_patient_file(const std::filesystem::path& folder) {
   }
   if (root.has("landmarks")) {
     const std::filesystem::path file = folder / root.string("landmarks");
-    if (!std::filesystem::exists(file)) {
+    std::error_code ec;
+    if (!std::filesystem::exists(file, ec)) {
       throw Error("the landmarks file " + file.string() + " does not exist",
                   root.where("landmarks"), "check the path (relative to the patient folder)");
     }
