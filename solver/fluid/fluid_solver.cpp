@@ -2034,7 +2034,8 @@ void FluidSolver::write_checkpoint(
 }
 
 std::vector<double> FluidSolver::read_checkpoint(const std::filesystem::path& h5,
-                                                 const std::vector<std::string>& extra_keys) {
+                                                 const std::vector<std::string>& extra_keys,
+                                                 const std::vector<std::string>& optional_keys) {
   Impl& m = *impl_;
   if (!std::filesystem::exists(h5)) {
     throw Error(fmt::format("checkpoint {} does not exist", h5.string()), {},
@@ -2082,6 +2083,15 @@ std::vector<double> FluidSolver::read_checkpoint(const std::filesystem::path& h5
     }
     double value = 0;
     VS_PETSC(PetscViewerHDF5ReadAttribute(v, "/state", k.c_str(), PETSC_DOUBLE, nullptr, &value));
+    extras.push_back(value);
+  }
+  for (const auto& key : optional_keys) {
+    const std::string k = "extra_" + key;
+    PetscBool has = PETSC_FALSE;
+    VS_PETSC(PetscViewerHDF5HasAttribute(v, "/state", k.c_str(), &has));
+    double value = std::numeric_limits<double>::quiet_NaN();
+    if (has)
+      VS_PETSC(PetscViewerHDF5ReadAttribute(v, "/state", k.c_str(), PETSC_DOUBLE, nullptr, &value));
     extras.push_back(value);
   }
   VS_PETSC(PetscViewerDestroy(&v));

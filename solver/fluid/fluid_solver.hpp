@@ -147,9 +147,11 @@ class FluidSolver {
   void write_checkpoint(const std::filesystem::path& h5,
                         const std::vector<std::pair<std::string, double>>& extras = {}) const;
   /// Restores the state; returns the values of `extra_keys` in order (an absent key is an
-  /// error naming the file).
+  /// error naming the file), then those of `optional_keys` (NaN where absent: values that
+  /// older checkpoints did not store).
   std::vector<double> read_checkpoint(const std::filesystem::path& h5,
-                                      const std::vector<std::string>& extra_keys = {});
+                                      const std::vector<std::string>& extra_keys = {},
+                                      const std::vector<std::string>& optional_keys = {});
 
  private:
   struct Impl;

@@ -228,7 +228,7 @@ CouplingStepStats CoupledSolver::try_step(double dt) {
       }
     const mesh::SurfaceMesh& surface = bodies_.bodies()[body_].surface;
     stats.force = interface_.total_force(surface, traction, valid);
-    if (root_ && log::debug_enabled()) {
+    if (log::debug_enabled()) {  // every rank: the fit's diagnostics are summed below
       Eigen::Index worst = 0;
       int worst_side = 0;
       double largest = -1;
@@ -247,11 +247,20 @@ CouplingStepStats CoupledSolver::try_step(double dt) {
       const Eigen::Vector3d nrm = (worst_side == 0 ? 1.0 : -1.0) *
                                   mesh::triangle_normal(surface, static_cast<std::size_t>(worst));
       const Eigen::Vector3d tw = traction[worst_side].col(worst);
-      log::debug(
-          "  coupling: largest traction {:.3e} Pa on triangle {} side {} at ({:.4g}, "
-          "{:.4g}, {:.4g}): normal part {:.3e} Pa, tangential {:.3e} Pa",
-          largest, worst, worst_side, c[0], c[1], c[2], tw.dot(nrm),
-          (tw - tw.dot(nrm) * nrm).norm());
+      // What its pressure fit saw, from the rank that evaluated it.
+      const auto& fi = tr.pressure_fit[worst_side][static_cast<std::size_t>(worst)];
+      const bool mine = tr.valid[worst_side][static_cast<std::size_t>(worst)] != 0;
+      double seen[5] = {mine ? fi.order + 1.0 : 0.0, mine ? double(fi.samples) : 0.0,
+                        mine ? fi.p_min : 0.0, mine ? fi.p_max : 0.0, mine ? fi.radius : 0.0};
+      fluid_.sum_over_ranks(seen, 5);
+      if (root_)
+        log::debug(
+            "  coupling: largest traction {:.3e} Pa on triangle {} side {} at ({:.4g}, "
+            "{:.4g}, {:.4g}): normal part {:.3e} Pa, tangential {:.3e} Pa; pressure fit of "
+            "order {} on {} cells within {:.3g} m, p {:.3e} to {:.3e} Pa",
+            largest, worst, worst_side, c[0], c[1], c[2], tw.dot(nrm),
+            (tw - tw.dot(nrm) * nrm).norm(), static_cast<int>(seen[0]) - 1,
+            static_cast<int>(seen[1]), seen[4], seen[2], seen[3]);
     }
     stats.seconds_tractions += seconds_since(t0);
 

@@ -342,6 +342,7 @@ SurfaceTractions compute_tractions(const FlowView& flow, const Body& body, doubl
     out.traction[s] = Eigen::Matrix3Xd::Zero(3, ntri);
     out.pressure[s] = Eigen::VectorXd::Zero(ntri);
     out.valid[s].assign(nt, 0);
+    out.pressure_fit[s].assign(nt, {});
   }
   out.owned.assign(nt, 0);
   const double mu = flow.viscosity;
@@ -393,16 +394,26 @@ SurfaceTractions compute_tractions(const FlowView& flow, const Body& body, doubl
       // Quadratic on the points within the radius; where they do not determine one (e.g. a
       // surface along a grid plane sees only two layers of cells), quadratic on a 1.5 times
       // larger ball; else the lower orders on the first points.
-      auto fit_set = [&](int set, std::optional<double> fixed,
-                         std::optional<SlopeCondition> slope) {
-        const std::vector<Sample> near =
+      // `used` (when given) receives the samples of the fit returned and their ball.
+      auto fit_set = [&](int set, std::optional<double> fixed, std::optional<SlopeCondition> slope,
+                         std::vector<Sample>* used = nullptr, double* used_radius = nullptr) {
+        std::vector<Sample> near =
             gather(flow, geometry[set], set, xs, ns, h, radius, tol, cell, reach);
         LocalFit f = fit(near, h, fixed, 2, slope);
-        if (f.order == 2) return f;
-        f = fit(gather(flow, geometry[set], set, xs, ns, h, 1.5 * radius, tol, cell, reach), h,
-                fixed, 2, slope);
-        if (f.order == 2) return f;
-        return fit(near, h, fixed, 0, slope);
+        if (f.order != 2) {
+          std::vector<Sample> far =
+              gather(flow, geometry[set], set, xs, ns, h, 1.5 * radius, tol, cell, reach);
+          f = fit(far, h, fixed, 2, slope);
+          if (f.order == 2) {
+            if (used) *used = std::move(far);
+            if (used_radius) *used_radius = 1.5 * radius;
+            return f;
+          }
+          f = fit(near, h, fixed, 0, slope);
+        }
+        if (used) *used = std::move(near);
+        if (used_radius) *used_radius = radius;
+        return f;
       };
       const Eigen::Vector3d ub = body_velocity(body, t, xs);
       Eigen::Matrix3d grad;  // grad(c, j) = d u_c / d x_j
@@ -422,7 +433,15 @@ SurfaceTractions compute_tractions(const FlowView& flow, const Body& body, doubl
         g -= flow.density * body_acceleration(body, t, xs);
         slope = SlopeCondition{ns, g.dot(ns)};
       }
-      const LocalFit pf = fit_set(3, std::nullopt, slope);
+      std::vector<Sample> samples;
+      SurfaceTractions::FitInfo& info = out.pressure_fit[side][t];
+      const LocalFit pf = fit_set(3, std::nullopt, slope, &samples, &info.radius);
+      info.order = pf.order;
+      info.samples = static_cast<int>(samples.size());
+      for (std::size_t k = 0; k < samples.size(); ++k) {
+        info.p_min = k == 0 ? samples[k].value : std::min(info.p_min, samples[k].value);
+        info.p_max = k == 0 ? samples[k].value : std::max(info.p_max, samples[k].value);
+      }
       if (pf.order < 0) continue;
       const Eigen::Vector3d traction = -pf.value * ns + mu * (grad + grad.transpose()) * ns;
       out.traction[side].col(static_cast<Eigen::Index>(t)) = traction;

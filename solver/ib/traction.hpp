@@ -49,7 +49,16 @@ struct SurfaceTractions {
   std::array<Eigen::VectorXd, 2> pressure;   ///< per triangle, fitted p at the surface [Pa]
   std::array<std::vector<char>, 2> valid;    ///< 1 where the side was evaluated
   std::vector<char> owned;                   ///< triangles with a side evaluated here
-  Eigen::Vector3d force = Eigen::Vector3d::Zero();  ///< this rank's part [N]
+  /// What the pressure fit of a side saw (diagnostics: where a surface pressure stands out).
+  struct FitInfo {
+    int order = -1;    ///< 2 quadratic, 1 linear, 0 constant, -1 not evaluated
+    int samples = 0;   ///< fluid cells fitted
+    double p_min = 0;  ///< their smallest and largest pressure [Pa]
+    double p_max = 0;
+    double radius = 0;  ///< the ball they came from [m]
+  };
+  std::array<std::vector<FitInfo>, 2> pressure_fit;  ///< per triangle
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();   ///< this rank's part [N]
   Eigen::Vector3d moment =
       Eigen::Vector3d::Zero();  ///< this rank's part, about moment_center [N m]
 };

@@ -442,7 +442,11 @@ ValveCase make_valve_case(const ValveGeometry& g, const ValveCaseSettings& s) {
       "  max_subiterations: {}\n"
       "  # interface added mass of the fluid layer of the leaflets' numerical thickness\n"
       "  # (2 cells): subiterations converge through the opening (docs/fsi-coupling.md)\n"
-      "  added_mass_length: {}\n",
+      "  added_mass_length: {}\n"
+      "  # the pressure fits without the wall momentum condition: in the narrow gaps between\n"
+      "  # leaflets it carried the subiterations' leaflet accelerations into the tractions\n"
+      "  # (docs/solve.md, \"Status\")\n"
+      "  traction: {{wall_pressure_gradient: false}}\n",
       s.accelerator, number(fid.tolerance), number(1e-4 * h), s.max_subiterations, number(2 * h));
   return out;
 }

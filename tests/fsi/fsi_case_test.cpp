@@ -134,6 +134,49 @@ TEST(FsiCase, RestartFromTheCoupledCheckpointIsBitwise) {
   fs::remove_all(b);
 }
 
+// With adaptive steps (each at most max_growth = 1.2 times the one before), the step that
+// lands on the checkpoint time is shortened; the restarted run must grow from that step as
+// the uninterrupted one does, not start afresh (it took a longer next step and went its own
+// way: the bundled TAV's preview, restarted at 20 ms, took 3.96e-4 s instead of 3.16e-4 s).
+TEST(FsiCase, RestartAfterAShortenedStepGrowsTheTimeStepAsBefore) {
+  const fs::path a = temp_dir("restart_dt_a"), b = temp_dir("restart_dt_b");
+  auto adaptive = [](const fs::path& folder, std::map<std::string, std::string> set) {
+    set.emplace("n", "8");
+    set.emplace("nz", "16");
+    set.emplace("interval", "0");
+    set.emplace("checkpoint_interval", "0.1");
+    std::string text = read_case_text(kExample.string(), set);
+    const std::string fixed = "time_step: 0.05}";
+    const auto at = text.find(fixed);
+    EXPECT_NE(at, std::string::npos);
+    text.replace(at, fixed.size(), "cfl: 0.5, max_time_step: 0.04}");
+    const config::Node root = config::parse_string(text, fsi_case_file_schema(), kExample.string());
+    FsiRunOptions o;
+    o.output_folder = folder;
+    o.comm = fluid::Communicator::kSelf;
+    return std::make_unique<FsiCase>(root, kExample, o);
+  };
+  auto whole = adaptive(a, {{"end_time", "0.2"}});
+  whole->run();
+  {
+    auto first = adaptive(b, {{"end_time", "0.1"}});
+    first->run();
+  }
+  auto second = adaptive(b, {{"end_time", "0.2"}, {"restart", (b / "checkpoint.h5").string()}});
+  second->run();
+  ASSERT_EQ(whole->steps().size(), second->steps().size());
+  for (std::size_t i = 0; i < whole->steps().size(); ++i) {
+    EXPECT_EQ(whole->steps()[i].time, second->steps()[i].time) << i;
+    EXPECT_EQ(whole->steps()[i].force, second->steps()[i].force) << i;
+  }
+  const Eigen::VectorXd& d1 = whole->interface_displacement();
+  const Eigen::VectorXd& d2 = second->interface_displacement();
+  ASSERT_EQ(d1.size(), d2.size());
+  EXPECT_EQ((d1 - d2).cwiseAbs().maxCoeff(), 0.0);
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
 TEST(FsiCase, RestartIntoAnotherFolderStartsNewSeries) {
   // A restart that writes elsewhere than the run it continues: the solid's and the body's
   // .pvd series start there (they were resumed from files that do not exist before).

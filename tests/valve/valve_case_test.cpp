@@ -155,6 +155,10 @@ TEST(ValveCase, CaseCoversTheLumenAndResolvesTheLeaflets) {
   EXPECT_EQ(root["solid"]["constraints"][0]["nodes"].as<std::string>(), "attachment");
   EXPECT_EQ(root["coupling"]["accelerator"]["method"].as<std::string>(), "iqn-ils");
   EXPECT_DOUBLE_EQ(root["coupling"]["tolerance"].as<double>(), 1e-3);
+  // The added mass of the numerical thickness (2 cells); pressure fits without the wall
+  // momentum condition (docs/solve.md, "Status").
+  EXPECT_DOUBLE_EQ(root["coupling"]["added_mass_length"].as<double>(), 2 * h);
+  EXPECT_FALSE(root["coupling"]["traction"]["wall_pressure_gradient"].as<bool>());
 }
 
 TEST(ValveCase, FungMaterialTakesTheMeshFibres) {

@@ -437,11 +437,13 @@ void FluidCase::run(CoupledStep* coupled) {
       keys.push_back(std::string("windkessel_pc_") + kSides[wk->side]);
       keys.push_back(std::string("windkessel_flow_") + kSides[wk->side]);
     }
-    const auto extras = s.read_checkpoint(path, keys);
+    const auto extras = s.read_checkpoint(path, keys, {"previous_time_step"});
     for (std::size_t i = 0; i < windkessels_.size(); ++i) {
       windkessels_[i]->model.restore_state({extras[2 * i]});
       windkessels_[i]->flow = extras[2 * i + 1];
     }
+    // The adaptive step grows from the last one taken, as in the uninterrupted run.
+    if (std::isfinite(extras.back())) previous_dt_ = extras.back();
     log::info("fluid: continuing from {} at t = {:.6g} s (step {})", path.string(), s.time(),
               s.step_count());
     if (coupled) coupled->restore(path, *bodies_);
@@ -604,6 +606,7 @@ void FluidCase::run(CoupledStep* coupled) {
     if (!files || s.time() == last_checkpoint_time) return;  // this state is saved already
     last_checkpoint_time = s.time();
     std::vector<std::pair<std::string, double>> extras;
+    extras.emplace_back("previous_time_step", previous_dt_);
     for (const auto& wk : windkessels_) {
       extras.emplace_back(std::string("windkessel_pc_") + kSides[wk->side],
                           wk->model.save_state()[0]);
@@ -649,7 +652,7 @@ void FluidCase::run(CoupledStep* coupled) {
   double next_ckpt = ckpt_interval > 0
                          ? (std::floor(s.time() / ckpt_interval + 1e-9) + 1) * ckpt_interval
                          : std::numeric_limits<double>::infinity();
-  double dt_prev = 0;
+  double& dt_prev = previous_dt_;  // 0 at the start; restored on restart
   const auto wall0 = std::chrono::steady_clock::now();
   const long step0 = s.step_count();
   const double time0 = s.time();

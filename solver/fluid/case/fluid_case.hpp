@@ -105,6 +105,7 @@ class FluidCase {
   std::vector<double> load_times_;
   std::vector<std::vector<BodyLoad>> load_history_;
   bool steady_ = false;
+  double previous_dt_ = 0;  ///< the last adaptive step (checkpointed: it bounds the next one)
   std::unique_ptr<Outputs> outputs_;
   struct Windkessel;
   std::vector<std::unique_ptr<Windkessel>> windkessels_;
