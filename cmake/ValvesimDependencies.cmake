@@ -37,8 +37,14 @@ set(HDF5_PREFER_PARALLEL TRUE)
 find_package(HDF5 QUIET COMPONENTS C)
 valvesim_require(HDF5_FOUND "HDF5 (result files)" libhdf5-openmpi-dev)
 
-find_package(VTK 9.1 QUIET COMPONENTS CommonCore CommonDataModel IOXML IOLegacy)
-valvesim_require(VTK_FOUND "VTK 9 (ParaView files)" libvtk9-dev)
+find_package(VTK 9.1 QUIET COMPONENTS CommonCore CommonDataModel IOXML IOLegacy FiltersGeneral
+             FiltersGeometry IOImage RenderingCore RenderingOpenGL2)
+valvesim_require(VTK_FOUND "VTK 9 (ParaView files, report images)" libvtk9-dev)
+# The readers and writers of ParaView files (common/io, common/mesh) ...
+set(VALVESIM_VTK_IO VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOLegacy)
+# ... and the report's images (postprocess/report/images.cpp: PNG, off-screen rendering).
+set(VALVESIM_VTK_IMAGES ${VALVESIM_VTK_IO} VTK::FiltersGeneral VTK::FiltersGeometry VTK::IOImage
+    VTK::RenderingCore VTK::RenderingOpenGL2)
 
 pkg_check_modules(MUPARSER QUIET IMPORTED_TARGET muparser)
 valvesim_require(MUPARSER_FOUND "muparser (formulas in case files)" libmuparser-dev)

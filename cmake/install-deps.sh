@@ -27,6 +27,9 @@ packages=(
   libboost-dev
   # h5diff, which the determinism test uses to compare HDF5 files by their values
   hdf5-tools
+  # an X server for VTK's off-screen rendering of the report's leaflet images (Debian's VTK
+  # has no OSMesa/EGL; the report runs the renderer under xvfb-run when there is no display)
+  xvfb xauth
 )
 
 check_only=false

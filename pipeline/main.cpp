@@ -151,6 +151,18 @@ int main(int argc, char** argv) {
   std::string report_folder;
   report->add_option("PATIENT_DIR", report_folder, "patient folder (after `valvesim solve`)");
 
+  // The report's child process for one leaflet image (VTK rendering needs an X display).
+  auto* render = app.add_subcommand("render-leaflets", "");
+  render->group("");  // internal: not listed in --help
+  std::string render_vtu, render_png;
+  double render_max = 1;
+  int render_size = 420;
+  render->add_option("VTU", render_vtu, "solid result (.vtu)")->required();
+  render->add_option("PNG", render_png, "image to write")->required();
+  render->add_option("--max", render_max, "top of the von Mises scale [Pa]")
+      ->check(CLI::PositiveNumber);
+  render->add_option("--size", render_size, "pixels")->check(CLI::Range(16, 8192));
+
   auto* run = app.add_subcommand(
       "run",
       "the whole pipeline for one patient: preprocess, solve, report (unchanged stages "
@@ -228,7 +240,10 @@ int main(int argc, char** argv) {
       return valvesim::run_case(case_file, parse_sets(sets), case_out);
     }
     if (pre->parsed()) return valvesim::run_preprocess_command(patient_folder);
-    if (report->parsed()) return valvesim::run_report_command(report_folder);
+    if (report->parsed())
+      return valvesim::run_report_command(report_folder, self_executable(argv[0]));
+    if (render->parsed())
+      return valvesim::run_render_leaflets_command(render_vtu, render_png, render_max, render_size);
     if (cohort->parsed()) {
       valvesim::CohortCommandOptions options;
       options.jobs = cohort_jobs;

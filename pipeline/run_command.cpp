@@ -198,7 +198,7 @@ int run_pipeline_command(const std::string& folder_arg, const RunCommandOptions&
         status = run_solve_command(folder.string(), so);
       }
     } else {
-      status = run_report_command(folder.string());
+      status = run_report_command(folder.string(), options.executable);
     }
     if (status != 0) {
       log::error("{} failed (exit status {}); rerun the same command to continue", banner, status);

@@ -16,7 +16,8 @@ target_link_libraries(valvesim_postprocess PUBLIC valvesim_core valvesim_mesh Ei
 
 # The report stage (report/valve_report.hpp): reads the solve stage's files, computes the
 # metrics over time and writes report/metrics.json, metrics.h5 and report.html.
-add_library(valvesim_report report/valve_report.cpp report/cohort_report.cpp)
+add_library(valvesim_report report/valve_report.cpp report/cohort_report.cpp report/images.cpp)
 valvesim_target_defaults(valvesim_report)
 target_link_libraries(valvesim_report PUBLIC valvesim_postprocess valvesim_mesh
-  PRIVATE valvesim_io yaml-cpp fmt::fmt nlohmann_json::nlohmann_json)
+  PRIVATE valvesim_io yaml-cpp fmt::fmt nlohmann_json::nlohmann_json ${VALVESIM_VTK_IMAGES})
+vtk_module_autoinit(TARGETS valvesim_report MODULES ${VALVESIM_VTK_IMAGES})

@@ -14,5 +14,5 @@ add_library(valvesim_io
 valvesim_target_defaults(valvesim_io)
 target_link_libraries(valvesim_io
   PUBLIC valvesim_core
-  PRIVATE ${VTK_LIBRARIES} HDF5::HDF5 MPI::MPI_CXX)  # parallel HDF5's headers include mpi.h
-vtk_module_autoinit(TARGETS valvesim_io MODULES ${VTK_LIBRARIES})
+  PRIVATE ${VALVESIM_VTK_IO} HDF5::HDF5 MPI::MPI_CXX)  # parallel HDF5's headers include mpi.h
+vtk_module_autoinit(TARGETS valvesim_io MODULES ${VALVESIM_VTK_IO})

@@ -18,5 +18,5 @@ add_library(valvesim_mesh
 valvesim_target_defaults(valvesim_mesh)
 target_link_libraries(valvesim_mesh
   PUBLIC valvesim_core Eigen3::Eigen
-  PRIVATE valvesim_io valvesim::gmsh ${VTK_LIBRARIES})
-vtk_module_autoinit(TARGETS valvesim_mesh MODULES ${VTK_LIBRARIES})
+  PRIVATE valvesim_io valvesim::gmsh ${VALVESIM_VTK_IO})
+vtk_module_autoinit(TARGETS valvesim_mesh MODULES ${VALVESIM_VTK_IO})

@@ -26,6 +26,7 @@
 #include "postprocess/metrics/leaflet_stress.hpp"
 #include "postprocess/metrics/orifice.hpp"
 #include "postprocess/metrics/time_series.hpp"
+#include "postprocess/report/images.hpp"
 #include "postprocess/report/svg_plot.hpp"
 #include "valvesim/version.hpp"
 
@@ -143,6 +144,94 @@ PlaneSamples plane_samples(const FieldFile& f, double z0) {
   return out;
 }
 
+// The cell of coordinate v along an axis with these faces; -1 outside.
+int cell_index(const std::vector<double>& faces, double v) {
+  if (faces.size() < 2 || v < faces.front() || v >= faces.back()) return -1;
+  return static_cast<int>(std::upper_bound(faces.begin(), faces.end(), v) - faces.begin()) - 1;
+}
+
+double min_width(const std::vector<double>& faces) {
+  double h = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < faces.size(); ++i) h = std::min(h, faces[i + 1] - faces[i]);
+  return h;
+}
+
+// The axial velocity of the cell holding (x, y, z), NaN outside the fluid.
+double axial_velocity_at(const FieldFile& f, double x, double y, double z) {
+  const int i = cell_index(f.x, x), j = cell_index(f.y, y), k = cell_index(f.z, z);
+  if (i < 0 || j < 0 || k < 0) return std::numeric_limits<double>::quiet_NaN();
+  const std::size_t nx = f.x.size() - 1, ny = f.y.size() - 1;
+  const std::size_t c = (static_cast<std::size_t>(k) * ny + static_cast<std::size_t>(j)) * nx +
+                        static_cast<std::size_t>(i);
+  return f.level_set[c] > 0 ? f.velocity[3 * c + 2] : std::numeric_limits<double>::quiet_NaN();
+}
+
+// Pixels of the size of the smallest cell across, over the box's x and (rows from the top)
+// z in [z0, z1] on the plane y = 0, or over x and y (rows from the top: high y) at height z.
+ScalarImage mid_plane_image(const FieldFile& f, double z0, double z1) {
+  const double h = min_width(f.x);
+  ScalarImage im;
+  im.width = std::max(1, static_cast<int>(std::floor((f.x.back() - f.x.front()) / h)));
+  im.height = std::max(1, static_cast<int>(std::floor((z1 - z0) / h)));
+  for (int r = 0; r < im.height; ++r)
+    for (int c = 0; c < im.width; ++c)
+      im.values.push_back(
+          axial_velocity_at(f, f.x.front() + (c + 0.5) * h, 0.0, z1 - (r + 0.5) * h));
+  return im;
+}
+
+ScalarImage cross_section_image(const FieldFile& f, double z) {
+  const double h = std::min(min_width(f.x), min_width(f.y));
+  ScalarImage im;
+  im.width = std::max(1, static_cast<int>(std::floor((f.x.back() - f.x.front()) / h)));
+  im.height = std::max(1, static_cast<int>(std::floor((f.y.back() - f.y.front()) / h)));
+  for (int r = 0; r < im.height; ++r)
+    for (int c = 0; c < im.width; ++c)
+      im.values.push_back(
+          axial_velocity_at(f, f.x.front() + (c + 0.5) * h, f.y.back() - (r + 0.5) * h, z));
+  return im;
+}
+
+std::string hex(const std::array<unsigned char, 3>& c) {
+  return fmt::format("#{:02x}{:02x}{:02x}", c[0], c[1], c[2]);
+}
+
+// A horizontal colour bar with its end and middle values.
+template <class Colour>
+std::string colour_bar(Colour colour, double lo, double hi, const std::string& unit) {
+  std::string stops;
+  for (int k = 0; k <= 10; ++k) {
+    const double v = lo + (hi - lo) * k / 10.0;
+    stops += fmt::format("<stop offset=\"{}%\" stop-color=\"{}\"/>", 10 * k, hex(colour(v)));
+  }
+  static int id = 0;
+  const std::string name = fmt::format("bar{}", id++);
+  return fmt::format(
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"260\" height=\"34\">"
+      "<defs><linearGradient id=\"{0}\">{1}</linearGradient></defs>"
+      "<rect x=\"10\" y=\"2\" width=\"240\" height=\"12\" fill=\"url(#{0})\" "
+      "stroke=\"#888\"/>"
+      "<text x=\"10\" y=\"28\" font-size=\"11\">{2:.3g}</text>"
+      "<text x=\"130\" y=\"28\" font-size=\"11\" text-anchor=\"middle\">{3:.3g} {5}</text>"
+      "<text x=\"250\" y=\"28\" font-size=\"11\" text-anchor=\"end\">{4:.3g}</text></svg>",
+      name, stops, lo, 0.5 * (lo + hi), hi, io::xml_escape(unit));
+}
+
+// The sinotubular junction's height above the annulus along the axis [m], from
+// geometry/frame.yaml (mm); NaN when the frame has no STJ.
+double stj_height(const fs::path& frame_yaml) {
+  if (!fs::exists(frame_yaml)) return std::numeric_limits<double>::quiet_NaN();
+  const YAML::Node n = YAML::LoadFile(frame_yaml.string());
+  if (!n["stj"] || !n["stj"]["found"].as<bool>(false) || !n["annulus"]) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  const auto v = [](const YAML::Node& a) {
+    return Eigen::Vector3d(a[0].as<double>(), a[1].as<double>(), a[2].as<double>());
+  };
+  const Eigen::Vector3d axis = v(n["axis"]).normalized();
+  return (v(n["stj"]["centre"]) - v(n["annulus"]["centre"])).dot(axis) * 1e-3;
+}
+
 double max_of(const std::vector<double>& v) {
   double m = kNaN;
   for (double x : v) {
@@ -238,6 +327,100 @@ std::vector<std::array<std::int32_t, 2>> ordered_free_edge(const mesh::VolumeMes
                                 std::to_string(next.size()) + " nodes reached)");
   }
   return chain;
+}
+
+namespace {
+
+// The images at opening (GOA at 50 % of its largest), full opening and peak flow: the axial
+// velocity of the nearest field output on the mid-plane y = 0 and on the plane of the
+// sinotubular junction, and the nearest leaflet result for `valvesim render-leaflets`.
+void add_images(ValveReport& r, const fs::path& folder,
+                const std::vector<std::pair<double, fs::path>>& solid_frames,
+                const std::vector<std::pair<double, fs::path>>& field_files, double t_opening,
+                double t_full, double z_tips) {
+  std::vector<std::pair<std::string, double>> events;
+  if (std::isfinite(t_opening)) events.emplace_back("opening", t_opening);
+  if (std::isfinite(t_full)) events.emplace_back("full opening", t_full);
+  for (const MetricSeries& s : r.fluid) {
+    if (s.name == "flow_rate" && !s.values.empty()) {
+      events.emplace_back("peak flow", r.fluid_time[argmax(s.values)]);
+    }
+  }
+  auto nearest = [](const std::vector<std::pair<double, fs::path>>& list, double t) {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < list.size(); ++i) {
+      if (std::abs(list[i].first - t) < std::abs(list[best].first - t)) best = i;
+    }
+    return best;
+  };
+  const double z_stj = stj_height(folder / "geometry" / "frame.yaml");
+  if (!std::isfinite(z_stj)) {
+    r.notes.push_back(
+        "geometry/frame.yaml gives no sinotubular junction: no velocity image on its plane.");
+  }
+  std::set<std::size_t> done;
+  for (const auto& [event, t] : events) {
+    if (field_files.empty()) break;
+    const std::size_t i = nearest(field_files, t);
+    if (!done.insert(i).second) continue;  // the same output as an earlier event
+    FieldFile f = read_fields(field_files[i].second);
+    const double time = field_files[i].first;
+    // From 10 mm below the annulus to 10 mm above the STJ (the leaflets' top without one).
+    const double top = (std::isfinite(z_stj) ? z_stj : z_tips) + 0.01;
+    const ScalarImage mid =
+        mid_plane_image(f, std::max(f.z.front(), -0.01), std::min(f.z.back(), top));
+    std::vector<std::pair<std::string, ScalarImage>> planes = {
+        {"axial velocity, mid-plane y = 0 (aorta up)", mid}};
+    if (std::isfinite(z_stj)) {
+      planes.emplace_back(
+          fmt::format("axial velocity at the sinotubular junction, z = {:.1f} mm", z_stj * 1e3),
+          cross_section_image(f, z_stj));
+    }
+    double limit = 0;
+    for (const auto& [title, im] : planes) {
+      for (double v : im.values) {
+        if (std::isfinite(v)) limit = std::max(limit, std::abs(v));
+      }
+    }
+    limit = std::max(limit, 1e-3);
+    for (const auto& [title, im] : planes) {
+      ReportImage out;
+      out.title = title;
+      out.event = event;
+      out.time = time;
+      const int zoom = std::max(1, 320 / std::max(im.width, 1));
+      out.png = png_of_signed_field(im, limit, zoom);
+      out.legend =
+          colour_bar([&](double v) { return signed_field_colour(v, limit); }, -limit, limit, "m/s");
+      r.images.push_back(std::move(out));
+    }
+  }
+  // Leaflets: one colour scale, the largest von Mises stress of the frames shown.
+  std::set<std::size_t> shown;
+  for (const auto& [event, t] : events) {
+    if (solid_frames.empty()) break;
+    const std::size_t i = nearest(solid_frames, t);
+    if (!shown.insert(i).second) continue;
+    r.leaflet_frames.push_back({event, solid_frames[i].first, solid_frames[i].second, 0.0});
+  }
+  double vm_max = 0;
+  for (const MetricSeries& s : r.solid) {
+    if (s.name.rfind("von_mises_max_", 0) != 0 || s.name.size() < 4 ||
+        s.name.substr(s.name.size() - 4) != "_all") {
+      continue;
+    }
+    for (std::size_t i : shown) {
+      if (i < s.values.size() && std::isfinite(s.values[i])) vm_max = std::max(vm_max, s.values[i]);
+    }
+  }
+  for (LeafletFrame& lf : r.leaflet_frames) lf.vm_max = std::max(vm_max, 1e-3) * 1e3;  // kPa -> Pa
+}
+
+}  // namespace
+
+std::string stress_legend(double vm_max_kpa) {
+  return colour_bar([&](double v) { return stress_colour(v, vm_max_kpa); }, 0.0, vm_max_kpa,
+                    "kPa (von Mises)");
 }
 
 ValveReport compute_valve_report(const fs::path& folder) {
@@ -523,9 +706,7 @@ ValveReport compute_valve_report(const fs::path& folder) {
     add("max_subiterations", max_of(s), "", "the largest");
     add("simulated_time", r.step_time.back() * 1e3, "ms", "end of the run");
   }
-  r.notes.push_back(
-      "Images of the leaflets and of the velocity planes are not rendered by this version; "
-      "open results/fluid.xdmf and results/solid/solid.pvd in ParaView (docs/solve.md).");
+  add_images(r, folder, frames, field_files, t50 ? *t50 : kNaN, t_open, z_tips);
   return r;
 }
 
@@ -631,6 +812,24 @@ void write_valve_report(const fs::path& folder, const ValveReport& r) {
           ". Definitions: docs/metrics.md; inputs: solve/case.yaml (below).</p>\n";
   html += "<h2>Summary</h2>\n" + html_table(r);
   for (const std::string& n : r.notes) html += "<p><em>" + io::xml_escape(n) + "</em></p>\n";
+  if (!r.images.empty()) {
+    html += "<h2>Images</h2>\n";
+    std::string event;
+    for (const ReportImage& im : r.images) {
+      if (im.event != event) {
+        event = im.event;
+        html += fmt::format("<h3>{}: t = {:.1f} ms</h3>\n", io::xml_escape(event), im.time * 1e3);
+      }
+      html += "<figure style=\"display:inline-block;margin:6px;vertical-align:top\">";
+      if (!im.png.empty()) {
+        html += "<img alt=\"" + io::xml_escape(im.title) + "\" src=\"data:image/png;base64," +
+                base64(im.png) + "\"><br>" + im.legend;
+      } else {
+        html += "<p>" + io::xml_escape(im.skipped) + "</p>";
+      }
+      html += "<figcaption>" + io::xml_escape(im.title) + "</figcaption></figure>\n";
+    }
+  }
   html += "<h2>Time series</h2>\n";
   if (const MetricSeries* s = find(r.solid, "goa")) {
     html += plot("Geometric orifice area", "GOA [cm^2]", r.solid_time, {s});

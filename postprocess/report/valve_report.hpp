@@ -31,6 +31,24 @@ struct MetricSeries {
   std::vector<double> values;
 };
 
+/// An image of the report: PNG bytes, or empty with the reason in `skipped`.
+struct ReportImage {
+  std::string title;    ///< e.g. "axial velocity, mid-plane y = 0"
+  std::string event;    ///< "opening", "full opening" or "peak flow"
+  double time = 0;      ///< [s] of the output shown
+  std::string png;      ///< PNG bytes
+  std::string legend;   ///< inline SVG colour bar
+  std::string skipped;  ///< why there is no image
+};
+
+/// A leaflet result to render (by `valvesim render-leaflets`, which needs an X display).
+struct LeafletFrame {
+  std::string event;
+  double time = 0;            ///< [s]
+  std::filesystem::path vtu;  ///< results/solid/solid_NNNNNN.vtu
+  double vm_max = 0;          ///< [Pa] top of the colour scale (same for every frame)
+};
+
 struct ValveReport {
   std::string patient_id, valve_type, software;
   std::vector<std::string> leaflets;
@@ -44,7 +62,15 @@ struct ValveReport {
   std::vector<std::array<std::string, 3>> summary_text;  ///< name, value, definition
   std::map<std::string, double> summary;                 ///< name -> value (SI or stated)
   std::vector<std::string> notes;                        ///< what could not be computed, and why
+  /// Axial velocity on the mid-plane and the sinotubular-junction plane at opening, full
+  /// opening and peak flow (nearest field output), then the leaflet renderings.
+  std::vector<ReportImage> images;
+  std::vector<LeafletFrame> leaflet_frames;  ///< to render, at the same events
 };
+
+/// The inline SVG colour bar (`unit` label) of the stress colours over [0, vm_max] (in the
+/// unit shown: kPa).
+std::string stress_legend(double vm_max_kpa);
 
 /// Computes the report of PATIENT_DIR (after `valvesim solve`). Throws Error naming the
 /// missing file and the command that writes it.

@@ -230,6 +230,8 @@ valvesim_cli_test(report_after_two_steps
   EXPECT -DEXIT=0 "-DMATCH_1=report: patient 'synthetic-bav-2' \\(bav\\), 2 solid and 2 fluid outputs, 2 steps"
          "-DMATCH_2=report: goa_max = [0-9.e+-]+ cm\\^2" "-DMATCH_3=report: mean_subiterations = "
          -DFILE=${work}/synth-bav/report/report.html "-DFILE_MATCH_1=<svg" "-DFILE_MATCH_2=goa_max"
+         "-DFILE_MATCH_3=axial velocity, mid-plane y = 0 .aorta up.. src=.data:image/png;base64,iVBORw0KGgo"
+         "-DFILE_MATCH_4=leaflets seen from the aorta|leaflet images were skipped"
   ARGS report ${work}/synth-bav)
 set_tests_properties(pipeline.cli.report_after_two_steps PROPERTIES
                      FIXTURES_REQUIRED "synth_bav_geometry;synth_bav_results"

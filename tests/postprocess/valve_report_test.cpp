@@ -2,11 +2,14 @@
 // whose free edge is known: its y = Ly side from one corner (a commissure) to the other.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <limits>
 #include <set>
 #include <stdexcept>
 
 #include "common/mesh/generators.hpp"
 #include "postprocess/metrics/orifice.hpp"
+#include "postprocess/report/images.hpp"
 #include "postprocess/report/valve_report.hpp"
 
 using namespace valvesim;
@@ -67,4 +70,46 @@ TEST(ValveReport, FreeEdgeErrorsNameTheLeaflet) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("leaflet A"), std::string::npos) << e.what();
   }
+}
+
+// The report's images (postprocess/report/images.hpp).
+TEST(ReportImages, Base64MatchesTheTestVectorsOfRfc4648) {
+  // RFC 4648, section 10.
+  EXPECT_EQ(postprocess::base64(""), "");
+  EXPECT_EQ(postprocess::base64("f"), "Zg==");
+  EXPECT_EQ(postprocess::base64("fo"), "Zm8=");
+  EXPECT_EQ(postprocess::base64("foo"), "Zm9v");
+  EXPECT_EQ(postprocess::base64("foob"), "Zm9vYg==");
+  EXPECT_EQ(postprocess::base64("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(postprocess::base64("foobar"), "Zm9vYmFy");
+}
+
+TEST(ReportImages, SignedFieldIsAPngOfTheZoomedSizeWithTheScaleColours) {
+  postprocess::ScalarImage im;
+  im.width = 3;
+  im.height = 2;
+  im.values = {-2.0, 0.0, 1.0, std::numeric_limits<double>::quiet_NaN(), 0.5, -0.5};
+  const std::string png = postprocess::png_of_signed_field(im, 1.0, 4);
+  // The PNG signature, then the IHDR chunk: width and height big-endian (PNG spec 11.2.2).
+  ASSERT_GT(png.size(), 24u);
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_EQ(png.substr(12, 4), "IHDR");
+  auto be32 = [&](std::size_t at) {
+    return (static_cast<unsigned char>(png[at]) << 24) |
+           (static_cast<unsigned char>(png[at + 1]) << 16) |
+           (static_cast<unsigned char>(png[at + 2]) << 8) | static_cast<unsigned char>(png[at + 3]);
+  };
+  EXPECT_EQ(be32(16), 12u);
+  EXPECT_EQ(be32(20), 8u);
+  // The scale: blue at -limit (and beyond), near-white at 0, red at +limit.
+  using C = std::array<unsigned char, 3>;
+  EXPECT_EQ(postprocess::signed_field_colour(-1, 1), (C{59, 76, 192}));
+  EXPECT_EQ(postprocess::signed_field_colour(-3, 1), (C{59, 76, 192}));
+  EXPECT_EQ(postprocess::signed_field_colour(0, 1), (C{245, 245, 245}));
+  EXPECT_EQ(postprocess::signed_field_colour(2, 2), (C{180, 4, 38}));
+  EXPECT_EQ(postprocess::stress_colour(0, 5), (C{255, 255, 229}));
+  EXPECT_EQ(postprocess::stress_colour(5, 5), (C{128, 0, 38}));
+  EXPECT_THROW(postprocess::png_of_signed_field(im, 0.0, 1), std::invalid_argument);
+  im.values.pop_back();
+  EXPECT_THROW(postprocess::png_of_signed_field(im, 1.0, 1), std::invalid_argument);
 }

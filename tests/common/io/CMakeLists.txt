@@ -9,7 +9,7 @@ add_executable(test_io
   vtu_writer_test.cpp
   xdmf_writer_test.cpp)
 valvesim_target_defaults(test_io)
-target_link_libraries(test_io PRIVATE valvesim_io GTest::gtest_main ${VTK_LIBRARIES})
-vtk_module_autoinit(TARGETS test_io MODULES ${VTK_LIBRARIES})
+target_link_libraries(test_io PRIVATE valvesim_io GTest::gtest_main ${VALVESIM_VTK_IO})
+vtk_module_autoinit(TARGETS test_io MODULES ${VALVESIM_VTK_IO})
 gtest_discover_tests(test_io DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS unit)

@@ -8,8 +8,8 @@ add_executable(test_mesh
   test_surface.cpp
   test_write_mesh.cpp)
 valvesim_target_defaults(test_mesh)
-target_link_libraries(test_mesh PRIVATE valvesim_mesh valvesim::gmsh ${VTK_LIBRARIES}
+target_link_libraries(test_mesh PRIVATE valvesim_mesh valvesim::gmsh ${VALVESIM_VTK_IO}
                       GTest::gtest_main)
-vtk_module_autoinit(TARGETS test_mesh MODULES ${VTK_LIBRARIES})
+vtk_module_autoinit(TARGETS test_mesh MODULES ${VALVESIM_VTK_IO})
 gtest_discover_tests(test_mesh TEST_PREFIX "mesh." DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS unit)
