@@ -486,7 +486,8 @@ ValveReport compute_valve_report(const fs::path& folder) {
 
   // --- the solid's series: orifice and stresses ---------------------------------------
   const auto frames = read_pvd(results / "solid" / "solid.pvd");
-  const StressRegionParameters regions{3e-3, 1e-3};  // mm of docs/metrics.md, in m
+  const StressRegionParameters regions{3e-3, 1e-3};                 // mm of docs/metrics.md, in m
+  std::vector<std::vector<ValveReport::StressLocation>> locations;  // per frame
   for (const auto& [t, file] : frames) {
     const io::VtkPointsFile f = io::read_vtk_points(file);
     const auto u = f.point_data.find("displacement");
@@ -526,7 +527,17 @@ ValveReport compute_valve_report(const fs::path& folder) {
         principal[c] = ps->second(0, static_cast<Eigen::Index>(c));
       }
     }
+    locations.emplace_back();
     for (const LeafletStress& ls : leaflet_stress_statistics(mesh, values, regions)) {
+      // The region holding the largest value: the one whose maximum is the leaflet's.
+      const RegionStress& all = ls.regions.front();
+      std::string where = "belly";
+      for (std::size_t k = 1; k < ls.regions.size(); ++k) {
+        if (ls.regions[k].max == all.max && ls.regions[k].max_at == all.max_at) {
+          where = ls.regions[k].region;
+        }
+      }
+      locations.back().push_back({ls.leaflet, where, all.max_at, all.max * 1e-3});
       for (const RegionStress& rs : ls.regions) {
         series(r.solid, "von_mises_max_" + ls.leaflet + "_" + rs.region, "kPa",
                "largest cell von Mises stress of leaflet " + ls.leaflet + ", " + rs.region)
@@ -648,6 +659,17 @@ ValveReport compute_valve_report(const fs::path& folder) {
       }
     }
   }
+  if (i_open < locations.size()) {
+    r.stress_locations = locations[i_open];
+    for (const auto& l : r.stress_locations) {
+      r.summary_text.push_back(
+          {"von_mises_max_" + l.leaflet + "_location",
+           fmt::format("{} at ({:.1f}, {:.1f}, {:.1f}) mm", l.region, l.position[0] * 1e3,
+                       l.position[1] * 1e3, l.position[2] * 1e3),
+           "region and reference position (valve frame) of that largest stress at full "
+           "opening"});
+    }
+  }
   if (!r.fluid_time.empty()) {
     const auto& v = series(r.fluid, "jet_peak_velocity", "", "").values;
     const auto& q = series(r.fluid, "flow_rate", "", "").values;
@@ -767,6 +789,12 @@ void write_valve_report(const fs::path& folder, const ValveReport& r) {
   put("solid", r.solid_time, r.solid);
   put("fluid", r.fluid_time, r.fluid);
   put("steps", r.step_time, r.steps);
+  for (const auto& l : r.stress_locations) {
+    j["stress_locations"][l.leaflet] = {
+        {"region", l.region},
+        {"position_mm", {l.position[0] * 1e3, l.position[1] * 1e3, l.position[2] * 1e3}},
+        {"von_mises_kpa", l.value}};
+  }
   j["notes"] = r.notes;
   io::write_text_atomic(out / "metrics.json", j.dump(1) + "\n");
 

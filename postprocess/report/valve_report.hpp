@@ -5,6 +5,7 @@
 // valve metrics of docs/metrics.md over time and writes PATIENT/report/metrics.json,
 // metrics.h5 and report.html. Reads files only (never solver internals); VTK, HDF5 and JSON
 // stay in the .cpp.
+#include <Eigen/Core>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -62,6 +63,14 @@ struct ValveReport {
   std::vector<std::array<std::string, 3>> summary_text;  ///< name, value, definition
   std::map<std::string, double> summary;                 ///< name -> value (SI or stated)
   std::vector<std::string> notes;                        ///< what could not be computed, and why
+  /// Where each leaflet's largest von Mises stress sits at full opening: the region and the
+  /// cell centroid in the valve frame (reference configuration) [m].
+  struct StressLocation {
+    std::string leaflet, region;
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();
+    double value = 0;  ///< [kPa]
+  };
+  std::vector<StressLocation> stress_locations;
   /// Axial velocity on the mid-plane and the sinotubular-junction plane at opening, full
   /// opening and peak flow (nearest field output), then the leaflet renderings.
   std::vector<ReportImage> images;

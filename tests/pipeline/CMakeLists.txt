@@ -229,6 +229,7 @@ set_tests_properties(pipeline.cli.solve_two_steps PROPERTIES TIMEOUT 600
 valvesim_cli_test(report_after_two_steps
   EXPECT -DEXIT=0 "-DMATCH_1=report: patient 'synthetic-bav-2' \\(bav\\), 2 solid and 2 fluid outputs, 2 steps"
          "-DMATCH_2=report: goa_max = [0-9.e+-]+ cm\\^2" "-DMATCH_3=report: mean_subiterations = "
+         "-DMATCH_4=report: von_mises_max_[A-Z]+_location = (belly|commissures|free-edge|raphe) at \\(-?[0-9]"
          -DFILE=${work}/synth-bav/report/report.html "-DFILE_MATCH_1=<svg" "-DFILE_MATCH_2=goa_max"
          "-DFILE_MATCH_3=axial velocity, mid-plane y = 0 .aorta up.. src=.data:image/png;base64,iVBORw0KGgo"
          "-DFILE_MATCH_4=leaflets seen from the aorta|leaflet images were skipped"
