@@ -511,15 +511,26 @@ ValveReport compute_valve_report(const fs::path& folder) {
     const std::vector<Eigen::Vector2d> loop =
         orifice_loop(free_edges, Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ());
     const double goa = std::abs(signed_area(loop));
-    double aspect = kNaN;
+    double aspect = kNaN, eccentricity = kNaN, orientation = kNaN;
     if (goa > 1e-8) {  // 0.01 mm^2: below it the loop is a closed valve's
-      aspect = equivalent_ellipse(loop).aspect_ratio();
+      const EquivalentEllipse e = equivalent_ellipse(loop);
+      aspect = e.aspect_ratio();
+      eccentricity = e.eccentricity();
+      // The major axis's angle from the valve frame's x axis, in [0, 180) degrees.
+      orientation = std::fmod(
+          std::atan2(e.major_direction[1], e.major_direction[0]) * 180 / std::numbers::pi + 360,
+          180.0);
     }
     r.solid_time.push_back(t);
     series(r.solid, "goa", "cm^2", "geometric orifice area (free edges along the axis)")
         .values.push_back(goa * 1e4);
     series(r.solid, "aspect_ratio", "", "orifice's equivalent-ellipse aspect ratio")
         .values.push_back(aspect);
+    series(r.solid, "eccentricity", "", "orifice's equivalent-ellipse eccentricity")
+        .values.push_back(eccentricity);
+    series(r.solid, "orientation", "deg",
+           "angle of the equivalent ellipse's major axis from the valve frame's x axis")
+        .values.push_back(orientation);
     const std::vector<double> values(vm->second.data(), vm->second.data() + vm->second.cols());
     std::vector<double> principal(values.size(), kNaN);
     if (ps != f.cell_data.end() && ps->second.cols() == vm->second.cols()) {
@@ -645,6 +656,10 @@ ValveReport compute_valve_report(const fs::path& folder) {
   add("full_opening_time", t_open * 1e3, "ms", "output time of the largest GOA");
   add("aspect_ratio_at_full_opening", series(r.solid, "aspect_ratio", "", "").values[i_open], "",
       "equivalent-ellipse aspect ratio of the orifice at the largest GOA");
+  add("eccentricity_at_full_opening", series(r.solid, "eccentricity", "", "").values[i_open], "",
+      "its eccentricity sqrt(1 - b^2 / a^2)");
+  add("orientation_at_full_opening", series(r.solid, "orientation", "", "").values[i_open], "deg",
+      "its major axis's angle from the valve frame's x axis (geometry/frame.yaml x_axis)");
   for (const std::string& L : r.leaflets) {
     add("von_mises_max_" + L + "_at_full_opening",
         series(r.solid, "von_mises_max_" + L + "_all", "", "").values[i_open], "kPa",
