@@ -217,7 +217,8 @@ int main(int argc, char** argv) {
     valvesim::log::init_from_environment();
     valvesim::log::set_level(log_level);
     // Under mpirun only rank 0 reports progress; the others print warnings and errors.
-    if (!valvesim::is_root_process() && log_level != "debug") valvesim::log::set_level("warn");
+    if (!valvesim::is_root_process() && log_level != "debug" && log_level != "trace")
+      valvesim::log::set_level("warn");
     if (verify->parsed()) {
       valvesim::VerifyOptions options;
       options.full = full;

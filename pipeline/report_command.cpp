@@ -7,9 +7,12 @@
 
 #include <fmt/format.h>
 
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <vector>
 
@@ -51,11 +54,35 @@ int run_logged(const std::vector<std::string>& args, const fs::path& log) {
   pid_t pid = 0;
   const int rc = posix_spawnp(&pid, argv[0], &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return -1;
+  if (rc != 0) {
+    std::ofstream(log) << "cannot start " << args[0] << ": " << std::strerror(rc) << "\n";
+    return -1;
+  }
   int status = 0;
-  waitpid(pid, &status, 0);
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return -1;
+  }
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
+
+// A private folder for the renderer's files, removed with this object.
+struct TempFolder {
+  fs::path path;
+  TempFolder() {
+    std::string pattern = (fs::temp_directory_path() / "valvesim-render-XXXXXX").string();
+    if (mkdtemp(pattern.data()) == nullptr) {
+      throw Error(fmt::format("cannot create a temporary folder ({})", std::strerror(errno)),
+                  file_context(pattern), "check that TMPDIR is writable");
+    }
+    path = pattern;
+  }
+  ~TempFolder() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  TempFolder(const TempFolder&) = delete;
+  TempFolder& operator=(const TempFolder&) = delete;
+};
 
 std::string last_line(const fs::path& file) {
   std::ifstream in(file);
@@ -81,8 +108,14 @@ void add_leaflet_images(postprocess::ValveReport& report, const std::string& exe
     }
     prefix = {"xvfb-run", "-a"};
   }
-  const fs::path work = fs::temp_directory_path() / fmt::format("valvesim-render-{}", getpid());
-  fs::create_directories(work);
+  std::unique_ptr<TempFolder> temp;
+  try {
+    temp = std::make_unique<TempFolder>();
+  } catch (const Error& e) {  // the images are optional: say why they are missing
+    report.notes.push_back(std::string("The leaflet images were skipped: ") + e.what());
+    return;
+  }
+  const fs::path& work = temp->path;
   for (std::size_t k = 0; k < report.leaflet_frames.size(); ++k) {
     const postprocess::LeafletFrame& f = report.leaflet_frames[k];
     const fs::path png = work / fmt::format("leaflets-{}.png", k);
@@ -118,8 +151,6 @@ void add_leaflet_images(postprocess::ValveReport& report, const std::string& exe
     }
     report.images.insert(at, std::move(im));
   }
-  std::error_code ec;
-  fs::remove_all(work, ec);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 namespace valvesim::postprocess {
@@ -61,6 +62,17 @@ EquivalentEllipse equivalent_ellipse(const std::vector<Eigen::Vector2d>& p) {
   e.minor = 2.0 * std::sqrt(std::max(0.0, eig.eigenvalues()(0)) / a);
   e.major_direction = eig.eigenvectors().col(1);
   return e;
+}
+
+double major_axis_angle(const EquivalentEllipse& e, const Eigen::Vector3d& axis,
+                        const Eigen::Vector3d& x_axis) {
+  const Eigen::Vector3d n = axis.normalized();
+  const Eigen::Vector3d e1 = n.unitOrthogonal();  // orifice_loop's basis of the plane
+  const Eigen::Vector3d e2 = n.cross(e1);
+  const Eigen::Vector3d m = e.major_direction[0] * e1 + e.major_direction[1] * e2;
+  const Eigen::Vector3d x = (x_axis - x_axis.dot(n) * n).normalized();
+  const double deg = std::atan2(m.dot(n.cross(x)), m.dot(x)) * 180.0 / std::numbers::pi;
+  return std::fmod(std::fmod(deg, 180.0) + 180.0, 180.0);
 }
 
 std::vector<Eigen::Vector2d> orifice_loop(const std::vector<Eigen::Matrix3Xd>& free_edges,

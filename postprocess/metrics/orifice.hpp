@@ -38,6 +38,12 @@ struct EquivalentEllipse {
 /// than three vertices or a polygon of zero area.
 EquivalentEllipse equivalent_ellipse(const std::vector<Eigen::Vector2d>& polygon);
 
+/// The angle [deg, in [0, 180)] of the major axis of `e`, an ellipse of a loop from
+/// orifice_loop(..., axis), from `x_axis` (projected on the plane), counter-clockwise about
+/// `axis`.
+double major_axis_angle(const EquivalentEllipse& e, const Eigen::Vector3d& axis,
+                        const Eigen::Vector3d& x_axis);
+
 /// The free edges projected on the plane through `origin` normal to `axis`, in a basis
 /// (e1, e2) of that plane with e1 x e2 = axis (unit): the closed orifice loop.
 std::vector<Eigen::Vector2d> orifice_loop(const std::vector<Eigen::Matrix3Xd>& free_edges,

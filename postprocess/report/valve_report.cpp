@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/Geometry>
+
 #include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
@@ -168,8 +170,12 @@ double axial_velocity_at(const FieldFile& f, double x, double y, double z) {
 
 // Pixels of the size of the smallest cell across, over the box's x and (rows from the top)
 // z in [z0, z1] on the plane y = 0, or over x and y (rows from the top: high y) at height z.
+// At most this many pixels along a side (a fine grid is shown coarser).
+constexpr int kMaxPixels = 2000;
+
 ScalarImage mid_plane_image(const FieldFile& f, double z0, double z1) {
-  const double h = min_width(f.x);
+  const double h = std::max(min_width(f.x), (f.x.back() - f.x.front()) / kMaxPixels);
+  if (!(h > 0)) throw std::invalid_argument("the field file's grid has no extent");
   ScalarImage im;
   im.width = std::max(1, static_cast<int>(std::floor((f.x.back() - f.x.front()) / h)));
   im.height = std::max(1, static_cast<int>(std::floor((z1 - z0) / h)));
@@ -181,7 +187,10 @@ ScalarImage mid_plane_image(const FieldFile& f, double z0, double z1) {
 }
 
 ScalarImage cross_section_image(const FieldFile& f, double z) {
-  const double h = std::min(min_width(f.x), min_width(f.y));
+  const double h =
+      std::max({std::min(min_width(f.x), min_width(f.y)), (f.x.back() - f.x.front()) / kMaxPixels,
+                (f.y.back() - f.y.front()) / kMaxPixels});
+  if (!(h > 0)) throw std::invalid_argument("the field file's grid has no extent");
   ScalarImage im;
   im.width = std::max(1, static_cast<int>(std::floor((f.x.back() - f.x.front()) / h)));
   im.height = std::max(1, static_cast<int>(std::floor((f.y.back() - f.y.front()) / h)));
@@ -220,16 +229,20 @@ std::string colour_bar(Colour colour, double lo, double hi, const std::string& u
 // The sinotubular junction's height above the annulus along the axis [m], from
 // geometry/frame.yaml (mm); NaN when the frame has no STJ.
 double stj_height(const fs::path& frame_yaml) {
-  if (!fs::exists(frame_yaml)) return std::numeric_limits<double>::quiet_NaN();
-  const YAML::Node n = YAML::LoadFile(frame_yaml.string());
-  if (!n["stj"] || !n["stj"]["found"].as<bool>(false) || !n["annulus"]) {
-    return std::numeric_limits<double>::quiet_NaN();
+  constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
+  if (!fs::exists(frame_yaml)) return kNone;
+  try {
+    const YAML::Node n = YAML::LoadFile(frame_yaml.string());
+    if (!n["stj"] || !n["stj"]["found"].as<bool>(false) || !n["annulus"]) return kNone;
+    const auto v = [](const YAML::Node& a) {
+      return Eigen::Vector3d(a[0].as<double>(), a[1].as<double>(), a[2].as<double>());
+    };
+    // The solve stage's valve frame: z along `axis`, origin at the annulus centre.
+    const Eigen::Vector3d axis = v(n["axis"]).normalized();
+    return (v(n["stj"]["centre"]) - v(n["annulus"]["centre"])).dot(axis) * 1e-3;
+  } catch (const YAML::Exception&) {
+    return kNone;  // the caller notes the missing plane
   }
-  const auto v = [](const YAML::Node& a) {
-    return Eigen::Vector3d(a[0].as<double>(), a[1].as<double>(), a[2].as<double>());
-  };
-  const Eigen::Vector3d axis = v(n["axis"]).normalized();
-  return (v(n["stj"]["centre"]) - v(n["annulus"]["centre"])).dot(axis) * 1e-3;
 }
 
 double max_of(const std::vector<double>& v) {
@@ -363,36 +376,41 @@ void add_images(ValveReport& r, const fs::path& folder,
     if (field_files.empty()) break;
     const std::size_t i = nearest(field_files, t);
     if (!done.insert(i).second) continue;  // the same output as an earlier event
-    FieldFile f = read_fields(field_files[i].second);
-    const double time = field_files[i].first;
-    // From 10 mm below the annulus to 10 mm above the STJ (the leaflets' top without one).
-    const double top = (std::isfinite(z_stj) ? z_stj : z_tips) + 0.01;
-    const ScalarImage mid =
-        mid_plane_image(f, std::max(f.z.front(), -0.01), std::min(f.z.back(), top));
-    std::vector<std::pair<std::string, ScalarImage>> planes = {
-        {"axial velocity, mid-plane y = 0 (aorta up)", mid}};
-    if (std::isfinite(z_stj)) {
-      planes.emplace_back(
-          fmt::format("axial velocity at the sinotubular junction, z = {:.1f} mm", z_stj * 1e3),
-          cross_section_image(f, z_stj));
-    }
-    double limit = 0;
-    for (const auto& [title, im] : planes) {
-      for (double v : im.values) {
-        if (std::isfinite(v)) limit = std::max(limit, std::abs(v));
+    try {
+      FieldFile f = read_fields(field_files[i].second);
+      const double time = field_files[i].first;
+      // From 10 mm below the annulus to 10 mm above the STJ (the leaflets' top without one).
+      const double top = (std::isfinite(z_stj) ? z_stj : z_tips) + 0.01;
+      const ScalarImage mid =
+          mid_plane_image(f, std::max(f.z.front(), -0.01), std::min(f.z.back(), top));
+      std::vector<std::pair<std::string, ScalarImage>> planes = {
+          {"axial velocity, mid-plane y = 0 (aorta up)", mid}};
+      if (std::isfinite(z_stj)) {
+        planes.emplace_back(
+            fmt::format("axial velocity at the sinotubular junction, z = {:.1f} mm", z_stj * 1e3),
+            cross_section_image(f, z_stj));
       }
-    }
-    limit = std::max(limit, 1e-3);
-    for (const auto& [title, im] : planes) {
-      ReportImage out;
-      out.title = title;
-      out.event = event;
-      out.time = time;
-      const int zoom = std::max(1, 320 / std::max(im.width, 1));
-      out.png = png_of_signed_field(im, limit, zoom);
-      out.legend =
-          colour_bar([&](double v) { return signed_field_colour(v, limit); }, -limit, limit, "m/s");
-      r.images.push_back(std::move(out));
+      double limit = 0;
+      for (const auto& [title, im] : planes) {
+        for (double v : im.values) {
+          if (std::isfinite(v)) limit = std::max(limit, std::abs(v));
+        }
+      }
+      limit = std::max(limit, 1e-3);
+      for (const auto& [title, im] : planes) {
+        ReportImage out;
+        out.title = title;
+        out.event = event;
+        out.time = time;
+        const int zoom = std::max(1, 320 / std::max(im.width, 1));
+        out.png = png_of_signed_field(im, limit, zoom);
+        out.legend = colour_bar([&](double v) { return signed_field_colour(v, limit); }, -limit,
+                                limit, "m/s");
+        r.images.push_back(std::move(out));
+      }
+    } catch (const std::exception& e) {  // the images are optional; the report goes on
+      r.notes.push_back(fmt::format("No velocity images at {} (t = {:.4g} s): {}", event,
+                                    field_files[i].first, e.what()));
     }
   }
   // Leaflets: one colour scale, the largest von Mises stress of the frames shown.
@@ -516,10 +534,7 @@ ValveReport compute_valve_report(const fs::path& folder) {
       const EquivalentEllipse e = equivalent_ellipse(loop);
       aspect = e.aspect_ratio();
       eccentricity = e.eccentricity();
-      // The major axis's angle from the valve frame's x axis, in [0, 180) degrees.
-      orientation = std::fmod(
-          std::atan2(e.major_direction[1], e.major_direction[0]) * 180 / std::numbers::pi + 360,
-          180.0);
+      orientation = major_axis_angle(e, Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX());
     }
     r.solid_time.push_back(t);
     series(r.solid, "goa", "cm^2", "geometric orifice area (free edges along the axis)")

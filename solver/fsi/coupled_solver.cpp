@@ -228,7 +228,10 @@ CouplingStepStats CoupledSolver::try_step(double dt) {
       }
     const mesh::SurfaceMesh& surface = bodies_.bodies()[body_].surface;
     stats.force = interface_.total_force(surface, traction, valid);
-    if (log::debug_enabled()) {  // every rank: the fit's diagnostics are summed below
+    // Every rank takes part when any logs at debug level: the fit's diagnostics are summed.
+    double wanted = log::debug_enabled() ? 1.0 : 0.0;
+    fluid_.sum_over_ranks(&wanted, 1);
+    if (wanted > 0) {
       Eigen::Index worst = 0;
       int worst_side = 0;
       double largest = -1;

@@ -148,7 +148,7 @@ TEST(FsiCase, RestartAfterAShortenedStepGrowsTheTimeStepAsBefore) {
     std::string text = read_case_text(kExample.string(), set);
     const std::string fixed = "time_step: 0.05}";
     const auto at = text.find(fixed);
-    EXPECT_NE(at, std::string::npos);
+    if (at == std::string::npos) throw std::runtime_error("the example has no " + fixed);
     text.replace(at, fixed.size(), "cfl: 0.5, max_time_step: 0.04}");
     const config::Node root = config::parse_string(text, fsi_case_file_schema(), kExample.string());
     FsiRunOptions o;

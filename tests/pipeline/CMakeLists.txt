@@ -232,7 +232,7 @@ valvesim_cli_test(report_after_two_steps
          "-DMATCH_4=report: von_mises_max_[A-Z]+_location = (belly|commissures|free-edge|raphe) at \\(-?[0-9]"
          -DFILE=${work}/synth-bav/report/report.html "-DFILE_MATCH_1=<svg" "-DFILE_MATCH_2=goa_max"
          "-DFILE_MATCH_3=axial velocity, mid-plane y = 0 .aorta up.. src=.data:image/png;base64,iVBORw0KGgo"
-         "-DFILE_MATCH_4=leaflets seen from the aorta|leaflet images were skipped"
+         "-DFILE_MATCH_4=leaflets seen from the aorta, coloured by von Mises stress. src=.data:image/png;base64,iVBORw0KGgo|leaflet images were skipped"
   ARGS report ${work}/synth-bav)
 set_tests_properties(pipeline.cli.report_after_two_steps PROPERTIES
                      FIXTURES_REQUIRED "synth_bav_geometry;synth_bav_results"

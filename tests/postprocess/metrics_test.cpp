@@ -64,6 +64,32 @@ TEST(Orifice, EquivalentEllipseOfAnEllipse) {
   EXPECT_THROW(equivalent_ellipse({{0, 0}, {1, 1}, {2, 2}}), std::invalid_argument);
 }
 
+// The major axis's angle from a frame's x axis: an ellipse stretched along directions at
+// 0, 30 and 150 degrees about the axis, in the frame z up and in a tilted one.
+TEST(Orifice, MajorAxisAngleFromTheFrameXAxis) {
+  for (const Eigen::Vector3d& axis : {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0.3, -0.5, 0.8)}) {
+    const Eigen::Vector3d n = axis.normalized();
+    const Eigen::Vector3d x = Eigen::Vector3d(1, 0, 0) - n.x() * n;
+    const Eigen::Vector3d ex = x.normalized(), ey = n.cross(ex);
+    for (double deg : {0.0, 30.0, 150.0}) {
+      const double t = deg * std::numbers::pi / 180;
+      Eigen::Matrix3Xd edge(3, 720);
+      for (int k = 0; k < 720; ++k) {
+        const double s = 2 * std::numbers::pi * k / 720;
+        const double u = 2.0 * std::cos(s), v = 1.0 * std::sin(s);  // a = 2, b = 1
+        edge.col(k) =
+            (u * std::cos(t) - v * std::sin(t)) * ex + (u * std::sin(t) + v * std::cos(t)) * ey;
+      }
+      const EquivalentEllipse e =
+          equivalent_ellipse(orifice_loop({edge}, Eigen::Vector3d::Zero(), n));
+      EXPECT_NEAR(e.aspect_ratio(), 2.0, 1e-3);
+      const double got = major_axis_angle(e, n, Eigen::Vector3d(1, 0, 0));
+      EXPECT_NEAR(std::min(std::abs(got - deg), 180 - std::abs(got - deg)), 0.0, 1e-6)
+          << "axis " << n.transpose() << ", " << deg << " deg: " << got;
+    }
+  }
+}
+
 // Three free edges in an arbitrarily placed and tilted valve frame. Fully open, each runs
 // along the wall (a circle of radius R) from commissure to commissure: GOA = pi R^2 (the
 // 3 x 200-segment polygon: (n / 2) R^2 sin(2 pi / n)). Closed, each runs from its commissure

@@ -443,7 +443,7 @@ void FluidCase::run(CoupledStep* coupled) {
       windkessels_[i]->flow = extras[2 * i + 1];
     }
     // The adaptive step grows from the last one taken, as in the uninterrupted run.
-    if (std::isfinite(extras.back())) previous_dt_ = extras.back();
+    if (std::isfinite(extras[keys.size()])) previous_dt_ = extras[keys.size()];
     log::info("fluid: continuing from {} at t = {:.6g} s (step {})", path.string(), s.time(),
               s.step_count());
     if (coupled) coupled->restore(path, *bodies_);
