@@ -715,6 +715,10 @@ void FluidSolver::Impl::fill_poisson() {
   const std::vector<char> connected =
       pressure_boundary && !ib.empty() ? connected_cells() : std::vector<char>();
   double enclosed = 0;
+  // The operator's largest face weight (the cut-cell flux weight moment / phi, >= 1 on a
+  // fluid face, large where phi at the face is a small fraction of the cell): its
+  // condition grows with it (logged at debug level).
+  double largest_weight = 0, heavy_faces = 0;
   for_box(b.lo, b.hi, [&](const Index& i) {
     MatStencil row{}, cols[7]{};
     PetscScalar vals[7];
@@ -739,6 +743,8 @@ void FluidSolver::Impl::fill_poisson() {
         const Index f = o > 0 ? shifted(i, d, 1) : i;
         if (!fluid(d, f)) continue;  // closed by a body
         const double coef = area * flux_weight(d, f) / dist;
+        largest_weight = std::max(largest_weight, flux_weight(d, f));
+        heavy_faces += flux_weight(d, f) > 4 ? 0.5 : 0.0;  // each face seen from two cells
         const bool outside = !g.periodic && (nb < 0 || nb >= g.n);
         if (outside) {
           const int s = 2 * d + (o > 0 ? 1 : 0);
@@ -768,6 +774,13 @@ void FluidSolver::Impl::fill_poisson() {
   VS_PETSC(MatAssemblyBegin(poisson, MAT_FINAL_ASSEMBLY));
   VS_PETSC(MatAssemblyEnd(poisson, MAT_FINAL_ASSEMBLY));
   enclosed_cells = connected.empty() ? 0 : static_cast<long>(reduce_sum(enclosed));
+  if (!ib.empty() && ib.cut_cell()) {
+    largest_weight = reduce_max(largest_weight);
+    heavy_faces = reduce_sum(heavy_faces);
+    if (rank == 0)
+      log::debug("fluid: Poisson operator: largest face flux weight {:.3g}, {:.0f} faces above 4",
+                 largest_weight, heavy_faces);
+  }
   if (nullspace) {
     VS_PETSC(MatSetNullSpace(poisson, nullptr));
     VS_PETSC(MatNullSpaceDestroy(&nullspace));

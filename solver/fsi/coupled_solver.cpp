@@ -253,17 +253,20 @@ CouplingStepStats CoupledSolver::try_step(double dt) {
       // What its pressure fit saw, from the rank that evaluated it.
       const auto& fi = tr.pressure_fit[worst_side][static_cast<std::size_t>(worst)];
       const bool mine = tr.valid[worst_side][static_cast<std::size_t>(worst)] != 0;
-      double seen[5] = {mine ? fi.order + 1.0 : 0.0, mine ? double(fi.samples) : 0.0,
-                        mine ? fi.p_min : 0.0, mine ? fi.p_max : 0.0, mine ? fi.radius : 0.0};
-      fluid_.sum_over_ranks(seen, 5);
+      // ... and the cells closed as unresolved gaps (solver.immersed.close_gaps), all ranks.
+      double seen[6] = {mine ? fi.order + 1.0 : 0.0, mine ? double(fi.samples) : 0.0,
+                        mine ? fi.p_min : 0.0,       mine ? fi.p_max : 0.0,
+                        mine ? fi.radius : 0.0,      double(bodies_.closed_cells())};
+      fluid_.sum_over_ranks(seen, 6);
       if (root_)
         log::debug(
             "  coupling: largest traction {:.3e} Pa on triangle {} side {} at ({:.4g}, "
             "{:.4g}, {:.4g}): normal part {:.3e} Pa, tangential {:.3e} Pa; pressure fit of "
-            "order {} on {} cells within {:.3g} m, p {:.3e} to {:.3e} Pa",
+            "order {} on {} cells within {:.3g} m, p {:.3e} to {:.3e} Pa; {} cells closed as "
+            "unresolved gaps",
             largest, worst, worst_side, c[0], c[1], c[2], tw.dot(nrm),
             (tw - tw.dot(nrm) * nrm).norm(), static_cast<int>(seen[0]) - 1,
-            static_cast<int>(seen[1]), seen[4], seen[2], seen[3]);
+            static_cast<int>(seen[1]), seen[4], seen[2], seen[3], static_cast<long>(seen[5]));
     }
     stats.seconds_tractions += seconds_since(t0);
 

@@ -67,6 +67,8 @@ struct ImmersedBoundary::Impl {
   std::array<std::vector<int>, 4> owner;
   ImmersedTiming timing;
   std::vector<char> cell_fluid_buffer;  // reused by build()
+  std::vector<char> closed;             // cells of box[3] closed as unresolved gaps
+  long closed_count = 0;                // of them, within the owned cells
   long version = 0;
   bool built = false;
 
@@ -174,6 +176,7 @@ struct ImmersedBoundary::Impl {
   }
 
   grid::ImmersedConstraints build();
+  void close_gaps(std::vector<char>& cell_fluid);
   template <class LocalH>
   void cut_cells(grid::ImmersedConstraints& out, const LocalH& local_h) const;
 
@@ -305,6 +308,63 @@ void ImmersedBoundary::Impl::derive_face_set(std::size_t b, int c, LevelSet& out
     }
 }
 
+// Closing of unresolved gaps (ImmersedOptions::close_gaps_cells): along each axis, a run
+// of at most w fluid cells between two non-fluid cells of the domain is closed. The
+// decision reads the level set's cell states only (not the closed ones), so it does not
+// depend on the order of the axes; a run that reaches the end of the evaluation box is
+// kept, and the box reaches w + 1 cells beyond every cell the constraints read, so each
+// rank decides its readable cells as a single rank would.
+void ImmersedBoundary::Impl::close_gaps(std::vector<char>& cell_fluid) {
+  const IndexBox& cb = box[3];
+  const int w = options.close_gaps_cells;
+  closed.assign(cell_fluid.size(), 0);
+  for (int d = 0; d < 3; ++d) {
+    const int e1 = (d + 1) % 3, e2 = (d + 2) % 3;
+    GridIndex step{};
+    step[d] = 1;
+    const long stride = cb.linear(step) - cb.linear(GridIndex{});
+    const grid::Axis& axis = axes[d];
+    // Bounding cells must be cells of the domain: beyond a box face (not periodic) lies a
+    // boundary condition, not a body.
+    const int first = axis.periodic ? cb.lo[d] : std::max(cb.lo[d], 0);
+    const int last = axis.periodic ? cb.hi[d] - 1 : std::min(cb.hi[d] - 1, axis.cells() - 1);
+    GridIndex i;
+    for (i[e2] = cb.lo[e2]; i[e2] < cb.hi[e2]; ++i[e2])
+      for (i[e1] = cb.lo[e1]; i[e1] < cb.hi[e1]; ++i[e1]) {
+        i[d] = first;
+        const long base = cb.linear(i);
+        const auto fluid = [&](int k) {
+          return cell_fluid[static_cast<std::size_t>(base + (k - first) * stride)] != 0;
+        };
+        int k = first;
+        while (k <= last) {
+          if (!fluid(k)) {
+            ++k;
+            continue;
+          }
+          int end = k;
+          while (end <= last && fluid(end)) ++end;  // the run [k, end)
+          if (k > first && end <= last && end - k <= w) {
+            for (int j = k; j < end; ++j)
+              closed[static_cast<std::size_t>(base + (j - first) * stride)] = 1;
+          }
+          k = end;
+        }
+      }
+  }
+  closed_count = 0;
+  const IndexBox& own = layout.owned[3];
+  for (std::size_t k = 0; k < cell_fluid.size(); ++k) {
+    if (!closed[k]) continue;
+    cell_fluid[k] = 0;
+  }
+  GridIndex i;
+  for (i[2] = own.lo[2]; i[2] < own.hi[2]; ++i[2])
+    for (i[1] = own.lo[1]; i[1] < own.hi[1]; ++i[1])
+      for (i[0] = own.lo[0]; i[0] < own.hi[0]; ++i[0])
+        closed_count += closed[static_cast<std::size_t>(cb.linear(i))];
+}
+
 grid::ImmersedConstraints ImmersedBoundary::Impl::build() {
   grid::ImmersedConstraints out;
   out.geometry_version = version;
@@ -317,6 +377,7 @@ grid::ImmersedConstraints ImmersedBoundary::Impl::build() {
     for (std::size_t b = 0; b < bodies.size(); ++b) v = std::min(v, sets[b][3].phi[k]);
     cell_fluid[k] = v > 0;
   }
+  if (options.close_gaps_cells > 0) close_gaps(cell_fluid);
   // Local spacing per axis over the cell box (which covers every readable index).
   std::array<std::vector<double>, 3> spacing;
   for (int d = 0; d < 3; ++d)
@@ -670,6 +731,13 @@ void ImmersedBoundary::Impl::cut_cells(grid::ImmersedConstraints& out,
                 out.body_velocity[c][at] = body_velocity_at(c, i)[c];
             }
           }
+          if (!closed.empty()) {  // a face of a closed gap's cell is a face of the body
+            GridIndex below = i;
+            --below[c];
+            if (closed[static_cast<std::size_t>(box[3].linear(i))] ||
+                closed[static_cast<std::size_t>(box[3].linear(below))])
+              a = 0;
+          }
           ap[at] = a;
           if (a == 0) fw[at] = 0;  // whole faces inside a body: no flux
         }
@@ -799,6 +867,16 @@ ImmersedBoundary::ImmersedBoundary(std::array<grid::Axis, 3> axes, grid::Stagger
       cb.lo[d] = std::min(cb.lo[d], layout.readable[c].lo[d] - 1);
       cb.hi[d] = std::max(cb.hi[d], layout.readable[c].hi[d] + 1);
     }
+  if (options.close_gaps_cells < 0 || options.close_gaps_cells > 4) {
+    throw Error(fmt::format("close_gaps_cells {} is outside 0..4", options.close_gaps_cells), {},
+                "give the widest gap to close in cells (1: gaps of one cell; 0: off)");
+  }
+  // Closing decides a cell from the runs through it: w + 1 more cells each side.
+  const int margin = options.close_gaps_cells > 0 ? options.close_gaps_cells + 1 : 0;
+  for (int d = 0; d < 3; ++d) {
+    cb.lo[d] -= margin;
+    cb.hi[d] += margin;
+  }
   m.box[3] = cb;
 }
 
@@ -871,6 +949,7 @@ grid::ImmersedConstraints ImmersedBoundary::constraints() {
 }
 
 const ImmersedTiming& ImmersedBoundary::timing() const { return impl_->timing; }
+long ImmersedBoundary::closed_cells() const { return impl_->closed_count; }
 const std::vector<double>& ImmersedBoundary::phi(int c) const { return impl_->phi.at(c); }
 const std::vector<int>& ImmersedBoundary::owner(int c) const { return impl_->owner.at(c); }
 

@@ -113,6 +113,13 @@ struct ImmersedOptions {
   /// grid::ImmersedConstraints::aperture). Off: the staircase balance of whole cell faces
   /// (the drag of a sphere at D/h = 10 is 5 % low with it; docs/immersed-boundaries.md).
   bool cut_cell = true;
+  /// Coaptation: fluid cells in a run of at most this many cells along an axis, with
+  /// non-fluid cells of the domain at both ends, are taken as body, with their faces (a
+  /// morphological closing of the bodies, axis by axis). Two sheets, or a sheet and a wall,
+  /// closer than the numerical thickness plus this many cells leave a gap the grid does not
+  /// resolve: its discrete squeeze flow is an artefact of the numerical thickness
+  /// (docs/immersed-boundaries.md, "Closing unresolved gaps"). 0 (default): off; at most 4.
+  int close_gaps_cells = 0;
 };
 
 /// Fraction of the rectangle [-a, a] x [-b, b] (a, b > 0) where c + p x + q y > 0: the
@@ -155,6 +162,9 @@ class ImmersedBoundary {
   /// when a body moved since the last call).
   grid::ImmersedConstraints constraints();
   const ImmersedTiming& timing() const;
+  /// Owned cells closed as unresolved gaps (ImmersedOptions::close_gaps_cells) by the last
+  /// constraints().
+  long closed_cells() const;
 
   /// Combined level set (min over bodies) of point set c (0..2 faces, 3 cells) on the
   /// layout's readable box of c, after constraints().

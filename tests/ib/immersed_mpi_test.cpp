@@ -82,6 +82,8 @@ struct ImmersedCase {
   /// Before every step, a trial step to another position from the saved state, then the
   /// state restored (FluidSolver::state / restore, as the coupled subiterations do).
   bool trial_steps = false;
+  /// ib::ImmersedOptions::close_gaps_cells of the bodies.
+  int close_gaps = 0;
 };
 
 // Circular Couette flow between an inner cylinder rotating at omega 1 (a closed body with a
@@ -210,6 +212,41 @@ ImmersedCase thin_plate_in_duct(int n, int steps) {
   return c;
 }
 
+// Two thin plates across the same duct (default numerical thickness: 2 h each), a flat one
+// at x = 1 - 0.5 h - s / 2 and the curved, moving one of thin_plate_in_duct at
+// x = 1 - 0.5 h + s / 2 + b (1 - (y^2 + z^2) / 0.98), s = 2.6 h: between their numerical
+// thicknesses a gap of 0.6 h around the cell centres x = 1 - 0.5 h at the duct's walls,
+// 0.76 h at its centre, moving by up to 0.32 h as the curved plate moves (coapting
+// leaflets), with close_gaps = 1: the closed cells lie beside the 2-rank partition's split
+// at x = 1.
+ImmersedCase coapting_plates_in_duct(int n, int steps) {
+  ImmersedCase c = thin_plate_in_duct(n, steps);
+  c.name = "coapting plates in a duct (gaps of one cell closed)";
+  c.close_gaps = 1;
+  const double h = 1.0 / n, s = 2.6 * h;
+  ib::Body& moving = c.bodies[0];
+  // thin_plate_in_duct's plate lies at x = 1 + 0.3 h + bulge(y, z).
+  moving.surface.points.row(0).array() += -0.5 * h + 0.5 * s - 0.3 * h;
+  ib::Body flat = moving;
+  flat.name = "flat plate";
+  flat.surface.points.row(0).setConstant(1 - 0.5 * h - 0.5 * s);
+  const Eigen::Matrix3Xd rest = moving.surface.points;
+  c.bodies.push_back(flat);  // (moving is not valid after this)
+  c.move = [rest](ib::ImmersedBoundary& bodies, double t) {
+    const double amplitude = 0.02, w = 6.0;
+    Eigen::Matrix3Xd points = rest;
+    Eigen::Matrix3Xd velocity = Eigen::Matrix3Xd::Zero(3, rest.cols());
+    for (Eigen::Index j = 0; j < rest.cols(); ++j) {
+      const double shape =
+          std::max(0.0, 1 - (rest(1, j) * rest(1, j) + rest(2, j) * rest(2, j)) / 0.5);
+      points(0, j) += amplitude * std::sin(w * t) * shape;
+      velocity(0, j) = amplitude * w * std::cos(w * t) * shape;
+    }
+    bodies.move_body(0, points, velocity);
+  };
+  return c;
+}
+
 std::vector<Eigen::Vector3d> cell_centres(const std::array<grid::Axis, 3>& axes) {
   std::vector<Eigen::Vector3d> pts;
   for (int k = 0; k < axes[2].cells(); ++k)
@@ -229,7 +266,9 @@ struct FlowResult {
 
 FlowResult run_flow(const ImmersedCase& c, fluid::Communicator comm) {
   fluid::FluidSolver solver(c.model, comm);
-  ib::ImmersedBoundary bodies(c.model.axes, solver.layout(), c.bodies);
+  ib::ImmersedOptions options;
+  options.close_gaps_cells = c.close_gaps;
+  ib::ImmersedBoundary bodies(c.model.axes, solver.layout(), c.bodies, options);
   if (c.move) c.move(bodies, 0);
   solver.set_immersed(bodies.constraints());
   solver.initialize(0);
@@ -445,6 +484,7 @@ void expect_same_constraints(const ImmersedCase& c, double t) {
   // With the cut-cell balance, so that its apertures and fluxes are compared too.
   ib::ImmersedOptions options;
   options.cut_cell = true;
+  options.close_gaps_cells = c.close_gaps;
   ib::ImmersedBoundary part(c.model.axes, world.layout(), c.bodies, options);
   ib::ImmersedBoundary whole(c.model.axes, self.layout(), c.bodies, options);
   if (c.move) {
@@ -453,6 +493,9 @@ void expect_same_constraints(const ImmersedCase& c, double t) {
   }
   const ConstraintMismatch m =
       compare_constraints(part.constraints(), world.layout(), whole.constraints(), self.layout());
+  if (c.close_gaps > 0) {
+    EXPECT_GT(whole.closed_cells(), 0) << "the case should close gaps";
+  }
   const std::string at = c.move ? " at t = " + std::to_string(t) : "";
   const double states = max_over_world(static_cast<double>(m.states));
   const double rows = max_over_world(static_cast<double>(m.rows));
@@ -500,6 +543,15 @@ TEST(ImmersedMpi, MovingSphereConstraintsOfEachRankMatchTheSerialOnes) {
 TEST(ImmersedMpi, MovingThinPlateConstraintsOfEachRankMatchTheSerialOnes) {
   const ImmersedCase c = thin_plate_in_duct(16, 0);
   for (double t : {0.0, 0.1, 0.25, 0.4}) expect_same_constraints(c, t);
+}
+
+TEST(ImmersedMpi, CoaptingPlatesWithClosedGapsMatchTheSerialConstraints) {
+  const ImmersedCase c = coapting_plates_in_duct(16, 0);
+  for (double t : {0.0, 0.1, 0.25, 0.4}) expect_same_constraints(c, t);
+}
+
+TEST(ImmersedMpi, CoaptingPlatesWithClosedGapsFlowTheSameOnTwoRanksAndOne) {
+  expect_same_flow(coapting_plates_in_duct(16, 20));
 }
 
 TEST(ImmersedMpi, ThinPlateMovingAcrossADuctIsTheSameOnTwoRanksAndOne) {

@@ -366,6 +366,7 @@ FluidCase::FluidCase(const config::Node& fluid, const std::filesystem::path& cas
                                                        : ib::Reconstruction::kLinear);
   }
   bodies_->set_cut_cell(sv.section("immersed").string("mass_balance") == "cut-cell");
+  bodies_->set_close_gaps(static_cast<int>(sv.section("immersed").integer("close_gaps")));
   bodies_->set_traction_wall_gradient(sv.section("immersed").boolean("traction_wall_gradient"));
   bodies_->configure(m);
   solver_ = std::make_unique<FluidSolver>(std::move(m), options_.comm);

@@ -156,6 +156,12 @@ config::Schema fluid_case_schema() {
               "the level set, and the flux of the body's motion; Seo & Mittal 2011) or "
               "staircase (whole cell faces; docs/immersed-boundaries.md)",
               {"cut-cell", "staircase"})
+      .integer("close_gaps", 0,
+               "coaptation: fluid cells in a run of at most this many cells along an axis "
+               "between two body cells are taken as body, with their faces (gaps the grid "
+               "does not resolve, e.g. between coapting leaflets; 0: off; "
+               "docs/immersed-boundaries.md)",
+               {0, 4})
       .boolean("traction_wall_gradient", true,
                "surface tractions: constrain the least-squares pressure fit's normal "
                "derivative at the surface by the normal momentum balance at a no-slip wall, "

@@ -173,6 +173,7 @@ struct ImmersedBodies::Impl {
   std::optional<FluidSolver::LocalFields> cv_old;
   ib::Reconstruction reconstruction = ib::Reconstruction::kLeastSquares;
   bool cut_cell = true;
+  int close_gaps = 0;
   bool wall_gradient = true;
   double cv_old_time = 0;
   Eigen::Vector2d timing = Eigen::Vector2d::Zero();
@@ -381,6 +382,7 @@ ImmersedBodies::~ImmersedBodies() = default;
 void ImmersedBodies::set_reconstruction(ib::Reconstruction r) { impl_->reconstruction = r; }
 void ImmersedBodies::set_traction_wall_gradient(bool on) { impl_->wall_gradient = on; }
 void ImmersedBodies::set_cut_cell(bool on) { impl_->cut_cell = on; }
+void ImmersedBodies::set_close_gaps(int cells) { impl_->close_gaps = cells; }
 
 bool ImmersedBodies::empty() const { return impl_->entries.empty(); }
 std::size_t ImmersedBodies::size() const { return impl_->entries.size(); }
@@ -487,6 +489,7 @@ void ImmersedBodies::attach(FluidSolver& solver, double t) {
   ib::ImmersedOptions options;
   options.reconstruction = m.reconstruction;
   options.cut_cell = m.cut_cell;
+  options.close_gaps_cells = m.close_gaps;
   m.ib = std::make_unique<ib::ImmersedBoundary>(solver.model().axes, solver.layout(),
                                                 std::move(bodies), options);
   solver.set_immersed(m.ib->constraints());

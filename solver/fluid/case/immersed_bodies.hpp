@@ -44,6 +44,8 @@ class ImmersedBodies {
   void set_reconstruction(ib::Reconstruction r);
   /// Cut-cell (default) or staircase mass balance of the cut cells (before attach()).
   void set_cut_cell(bool on);
+  /// ib::ImmersedOptions::close_gaps_cells (0: off).
+  void set_close_gaps(int cells);
   /// Tractions with the wall pressure gradient condition (default) or the plain pressure fit.
   void set_traction_wall_gradient(bool on);
   ~ImmersedBodies();
