@@ -404,7 +404,13 @@ ValveCase make_valve_case(const ValveGeometry& g, const ValveCaseSettings& s) {
   t += fmt::format(
       "  time: {{end_time: {}, cfl: 0.5, initial_time_step: 1e-5, max_time_step: {}}}\n",
       number(s.end_time), number(fid.max_time_step));
-  t += "  solver:\n    poisson: {preconditioner: boomeramg}\n";
+  // Gaps of up to two cells between the leaflets, or a leaflet and the wall, are closed
+  // (coaptation within the numerical thickness; docs/solve.md, "Status"). The cut cells
+  // around coapting leaflets make the Poisson problem stiffer: 300-550 CG iterations were
+  // measured from t = 20 ms on at preview, so its limit is raised from 500.
+  t += "  solver:\n"
+       "    poisson: {preconditioner: boomeramg, max_iterations: 2000}\n"
+       "    immersed: {close_gaps: 2}   # unresolved gaps between leaflets closed (cells)\n";
   // Probes on the axis: the ventricular outflow tract (1 annulus radius below the leaflets),
   // the annulus plane, the leaflets' top and one annulus diameter downstream (the
   // pressure drop and the jet's history at a glance; the report samples whole planes).

@@ -159,6 +159,9 @@ TEST(ValveCase, CaseCoversTheLumenAndResolvesTheLeaflets) {
   // momentum condition (docs/solve.md, "Status").
   EXPECT_DOUBLE_EQ(root["coupling"]["added_mass_length"].as<double>(), 2 * h);
   EXPECT_FALSE(root["coupling"]["traction"]["wall_pressure_gradient"].as<bool>());
+  // Gaps of up to two cells between the leaflets closed (docs/solve.md, "Status").
+  EXPECT_EQ(fluid["solver"]["immersed"]["close_gaps"].as<int>(), 2);
+  EXPECT_EQ(fluid["solver"]["poisson"]["max_iterations"].as<int>(), 2000);
 }
 
 TEST(ValveCase, FungMaterialTakesTheMeshFibres) {
