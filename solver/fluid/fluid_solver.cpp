@@ -744,8 +744,8 @@ void FluidSolver::Impl::fill_poisson() {
         if (!fluid(d, f)) continue;  // closed by a body
         const double coef = area * flux_weight(d, f) / dist;
         largest_weight = std::max(largest_weight, flux_weight(d, f));
-        heavy_faces += flux_weight(d, f) > 4 ? 0.5 : 0.0;  // each face seen from two cells
         const bool outside = !g.periodic && (nb < 0 || nb >= g.n);
+        if (flux_weight(d, f) > 4 && (o > 0 || outside)) heavy_faces += 1;  // once per face
         if (outside) {
           const int s = 2 * d + (o > 0 ? 1 : 0);
           if (bc(s).kind == BoundaryKind::kPressure) diag += 2 * coef;  // phi = value on the face

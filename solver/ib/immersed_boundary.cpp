@@ -328,9 +328,18 @@ void ImmersedBoundary::Impl::close_gaps(std::vector<char>& cell_fluid) {
     // boundary condition, not a body.
     const int first = axis.periodic ? cb.lo[d] : std::max(cb.lo[d], 0);
     const int last = axis.periodic ? cb.hi[d] - 1 : std::min(cb.hi[d] - 1, axis.cells() - 1);
+    // Rows of the domain only: a cell beyond a box face is not closed (a closed cell there
+    // would close the box face's unknown beside it).
+    const auto range = [&](int e) {
+      const grid::Axis& a = axes[e];
+      return a.periodic ? std::pair{cb.lo[e], cb.hi[e]}
+                        : std::pair{std::max(cb.lo[e], 0), std::min(cb.hi[e], a.cells())};
+    };
+    const auto [lo1, hi1] = range(e1);
+    const auto [lo2, hi2] = range(e2);
     GridIndex i;
-    for (i[e2] = cb.lo[e2]; i[e2] < cb.hi[e2]; ++i[e2])
-      for (i[e1] = cb.lo[e1]; i[e1] < cb.hi[e1]; ++i[e1]) {
+    for (i[e2] = lo2; i[e2] < hi2; ++i[e2])
+      for (i[e1] = lo1; i[e1] < hi1; ++i[e1]) {
         i[d] = first;
         const long base = cb.linear(i);
         const auto fluid = [&](int k) {
@@ -867,8 +876,8 @@ ImmersedBoundary::ImmersedBoundary(std::array<grid::Axis, 3> axes, grid::Stagger
       cb.lo[d] = std::min(cb.lo[d], layout.readable[c].lo[d] - 1);
       cb.hi[d] = std::max(cb.hi[d], layout.readable[c].hi[d] + 1);
     }
-  if (options.close_gaps_cells < 0 || options.close_gaps_cells > 4) {
-    throw Error(fmt::format("close_gaps_cells {} is outside 0..4", options.close_gaps_cells), {},
+  if (options.close_gaps_cells < 0 || options.close_gaps_cells > 2) {
+    throw Error(fmt::format("close_gaps_cells {} is outside 0..2", options.close_gaps_cells), {},
                 "give the widest gap to close in cells (1: gaps of one cell; 0: off)");
   }
   // Closing decides a cell from the runs through it: w + 1 more cells each side.

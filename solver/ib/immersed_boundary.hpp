@@ -118,7 +118,10 @@ struct ImmersedOptions {
   /// morphological closing of the bodies, axis by axis). Two sheets, or a sheet and a wall,
   /// closer than the numerical thickness plus this many cells leave a gap the grid does not
   /// resolve: its discrete squeeze flow is an artefact of the numerical thickness
-  /// (docs/immersed-boundaries.md, "Closing unresolved gaps"). 0 (default): off; at most 4.
+  /// (docs/immersed-boundaries.md, "Closing unresolved gaps"). 0 (default): off; at most 2
+  /// (a fluid cell beside a closed one then lies within 1.5 cells of a body cell, inside
+  /// the level-set band, where its boundary flux is formed). Cells
+  /// beyond a box face (not periodic) are neither closed nor ends of a closed run.
   int close_gaps_cells = 0;
 };
 

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdio>
 
+#include "common/core/error.hpp"
 #include "common/mesh/surface_mesh.hpp"
 #include "solver/ib/immersed_boundary.hpp"
 #include "tests/ib/serial_layout.hpp"
@@ -64,12 +65,15 @@ TEST(GapClosing, AGapOfOneCellBetweenTwoPlatesIsClosedAndAWiderOneIsKept) {
   // Plates 1.8 h apart around the cell centre x = 0.525 (cell 10): their faces leave the
   // fluid gap (0.51, 0.54), 0.6 h wide, which holds that one cell centre.
   const double centre = 10.5 * kH, s1 = 2 * kHalf + 0.6 * kH;
-  // A plate whose thickness covers cells 1 and 2 (centres 0.075, 0.125): cell 0 lies
-  // between it and the box face x = 0, which is not a body, so it stays fluid.
+  // A plate whose thickness covers cells 1 and 2 (centres 0.075, 0.125), and one beyond
+  // the box face x = 0 that covers the ghost cell -1 (centre -0.025): cell 0 lies between
+  // two non-fluid cells, but one of them is beyond the box face, not in the domain, so
+  // cell 0 stays fluid.
   const ib::Body wall_side = plate_at(0.1, "beside the box face");
+  const ib::Body beyond = plate_at(-0.02, "beyond the box face");
   {
     const std::vector<ib::Body> plates = {plate_at(centre - s1 / 2, "a"),
-                                          plate_at(centre + s1 / 2, "b"), wall_side};
+                                          plate_at(centre + s1 / 2, "b"), wall_side, beyond};
     ib::ImmersedBoundary open(axes, layout, plates);
     ib::ImmersedBoundary closed(axes, layout, plates, closing(1));
     const grid::ImmersedConstraints co = open.constraints(), cc = closed.constraints();
@@ -90,31 +94,38 @@ TEST(GapClosing, AGapOfOneCellBetweenTwoPlatesIsClosedAndAWiderOneIsKept) {
         EXPECT_EQ(cc.aperture[c][k], 0.0) << "component " << c;
       }
     }
-    // Every other point is as without closing.
+    // Every other cell is as without closing.
     long differ = 0;
-    for (int i = 0; i < kN; ++i)
-      if (i != 10) differ += cell_state(co, layout, i) != cell_state(cc, layout, i);
+    const grid::IndexBox& cells = layout.readable[3];
+    grid::GridIndex i;
+    for (i[2] = 0; i[2] < kN; ++i[2])
+      for (i[1] = 0; i[1] < kN; ++i[1])
+        for (i[0] = 0; i[0] < kN; ++i[0]) {
+          if (i[0] == 10) continue;
+          const auto k = static_cast<std::size_t>(cells.linear(i));
+          differ += co.state[3][k] != cc.state[3][k];
+        }
     EXPECT_EQ(differ, 0);
   }
   {
-    // A gap 2.6 h wide (fluid cells 10, 11 and 12's centre just outside: runs of 2-3
-    // cells) is kept by close_gaps_cells = 1 and closed by 3.
-    const double s3 = 2 * kHalf + 2.6 * kH;
-    const std::vector<ib::Body> plates = {plate_at(centre + kH - s3 / 2, "a"),
-                                          plate_at(centre + kH + s3 / 2, "b")};
+    // A gap 1.6 h wide around the face x = 0.55 holds the centres of cells 10 and 11: kept
+    // by close_gaps_cells = 1, closed by 2.
+    const double s2 = 2 * kHalf + 1.6 * kH;
+    const std::vector<ib::Body> plates = {plate_at(0.55 - s2 / 2, "a"),
+                                          plate_at(0.55 + s2 / 2, "b")};
     ib::ImmersedBoundary one(axes, layout, plates, closing(1));
-    ib::ImmersedBoundary three(axes, layout, plates, closing(3));
-    const grid::ImmersedConstraints c1 = one.constraints(), c3 = three.constraints();
-    std::printf("wider gap, close 1: %s (%ld cells)\n           close 3: %s (%ld cells)\n",
-                column(c1, layout).c_str(), one.closed_cells(), column(c3, layout).c_str(),
-                three.closed_cells());
+    ib::ImmersedBoundary two(axes, layout, plates, closing(2));
+    const grid::ImmersedConstraints c1 = one.constraints(), c2 = two.constraints();
+    std::printf("two-cell gap, close 1: %s (%ld cells)\n              close 2: %s (%ld cells)\n",
+                column(c1, layout).c_str(), one.closed_cells(), column(c2, layout).c_str(),
+                two.closed_cells());
     const std::string kept = column(c1, layout);
-    const auto run = kept.find("#..");
-    ASSERT_NE(run, std::string::npos);
+    EXPECT_EQ(kept.substr(9, 4), "#..#");
     EXPECT_EQ(one.closed_cells(), 0);
-    EXPECT_GE(three.closed_cells(), 2L * kN * kN);
-    EXPECT_EQ(column(c3, layout).substr(run + 1, 2), "##");
+    EXPECT_EQ(two.closed_cells(), 2L * kN * kN);
+    EXPECT_EQ(column(c2, layout).substr(9, 4), "####");
   }
+  EXPECT_THROW(ib::ImmersedBoundary(axes, layout, {wall_side}, closing(3)), Error);
 }
 
 TEST(GapClosing, UniformFlowMovingWithThePlatesStaysDivergenceFreeAcrossAClosedGap) {

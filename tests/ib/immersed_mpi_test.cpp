@@ -219,17 +219,21 @@ ImmersedCase thin_plate_in_duct(int n, int steps) {
 // 0.76 h at its centre, moving by up to 0.32 h as the curved plate moves (coapting
 // leaflets), with close_gaps = 1: the closed cells lie beside the 2-rank partition's split
 // at x = 1.
-ImmersedCase coapting_plates_in_duct(int n, int steps) {
+// `shift` moves both plates by that many cells along x: 3 puts the closed cells at the
+// edge of the other rank's readable box (ghost width 3), where that rank decides them from
+// the cells of its enlarged evaluation box alone.
+ImmersedCase coapting_plates_in_duct(int n, int steps, int shift = 0) {
   ImmersedCase c = thin_plate_in_duct(n, steps);
-  c.name = "coapting plates in a duct (gaps of one cell closed)";
+  c.name = "coapting plates in a duct (gaps of one cell closed), shifted by " +
+           std::to_string(shift) + " cells";
   c.close_gaps = 1;
-  const double h = 1.0 / n, s = 2.6 * h;
+  const double h = 1.0 / n, s = 2.6 * h, x0 = 1 - 0.5 * h + shift * h;
   ib::Body& moving = c.bodies[0];
   // thin_plate_in_duct's plate lies at x = 1 + 0.3 h + bulge(y, z).
-  moving.surface.points.row(0).array() += -0.5 * h + 0.5 * s - 0.3 * h;
+  moving.surface.points.row(0).array() += x0 - 1 + 0.5 * s - 0.3 * h;
   ib::Body flat = moving;
   flat.name = "flat plate";
-  flat.surface.points.row(0).setConstant(1 - 0.5 * h - 0.5 * s);
+  flat.surface.points.row(0).setConstant(x0 - 0.5 * s);
   const Eigen::Matrix3Xd rest = moving.surface.points;
   c.bodies.push_back(flat);  // (moving is not valid after this)
   c.move = [rest](ib::ImmersedBoundary& bodies, double t) {
@@ -546,8 +550,10 @@ TEST(ImmersedMpi, MovingThinPlateConstraintsOfEachRankMatchTheSerialOnes) {
 }
 
 TEST(ImmersedMpi, CoaptingPlatesWithClosedGapsMatchTheSerialConstraints) {
-  const ImmersedCase c = coapting_plates_in_duct(16, 0);
-  for (double t : {0.0, 0.1, 0.25, 0.4}) expect_same_constraints(c, t);
+  for (int shift : {0, -3, 3}) {
+    const ImmersedCase c = coapting_plates_in_duct(16, 0, shift);
+    for (double t : {0.0, 0.1, 0.25, 0.4}) expect_same_constraints(c, t);
+  }
 }
 
 TEST(ImmersedMpi, CoaptingPlatesWithClosedGapsFlowTheSameOnTwoRanksAndOne) {

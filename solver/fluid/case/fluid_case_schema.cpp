@@ -161,7 +161,7 @@ config::Schema fluid_case_schema() {
                "between two body cells are taken as body, with their faces (gaps the grid "
                "does not resolve, e.g. between coapting leaflets; 0: off; "
                "docs/immersed-boundaries.md)",
-               {0, 4})
+               {0, 2})
       .boolean("traction_wall_gradient", true,
                "surface tractions: constrain the least-squares pressure fit's normal "
                "derivative at the surface by the normal momentum balance at a no-slip wall, "
