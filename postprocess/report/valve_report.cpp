@@ -669,6 +669,12 @@ ValveReport compute_valve_report(const fs::path& folder) {
   add("opening_time_50", t50 ? *t50 * 1e3 : kNaN, "ms", "the same at 50 %");
   const double t_open = r.solid_time.empty() ? kNaN : r.solid_time[i_open];
   add("full_opening_time", t_open * 1e3, "ms", "output time of the largest GOA");
+  if (goa.size() >= 2 && i_open + 1 == goa.size() && goa[i_open] > goa[i_open - 1]) {
+    r.notes.push_back(fmt::format(
+        "The GOA was still growing at the last output (t = {:.4g} ms): the results end before "
+        "the valve opened fully, so the values \"at full opening\" are those of that output.",
+        t_open * 1e3));
+  }
   add("aspect_ratio_at_full_opening", series(r.solid, "aspect_ratio", "", "").values[i_open], "",
       "equivalent-ellipse aspect ratio of the orifice at the largest GOA");
   add("eccentricity_at_full_opening", series(r.solid, "eccentricity", "", "").values[i_open], "",

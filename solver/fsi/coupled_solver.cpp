@@ -162,6 +162,9 @@ CouplingStepStats CoupledSolver::try_step(double dt) {
     return stats;
   };
   const solid::SolidState solid_start = *solid_.state;
+  // The step's start time, the same on every rank (the solid advances on rank 0 only, so
+  // the other ranks' solid state keeps its first time).
+  const double start_time = fluid_.time();
   solid::SolidState trial_state;
   accelerator_.begin_step();
   Eigen::VectorXd trial = d_ + dt * v_ + 0.5 * dt * dt * a_;  // predictor
@@ -193,7 +196,7 @@ CouplingStepStats CoupledSolver::try_step(double dt) {
       return fail(fmt::format(
           "the interface proposed in coupling subiteration {} at t = {:.6g} s (dt {:.3g} s) is "
           "not a valid immersed surface{}",
-          k + 1, solid_start.time, dt,
+          k + 1, start_time, dt,
           invalid_surface.empty() ? " (on another rank)" : ": " + invalid_surface));
     }
     fluid_.set_immersed(std::move(constraints));
@@ -337,7 +340,7 @@ CouplingStepStats CoupledSolver::try_step(double dt) {
       return fail(
           fmt::format("the solid step from t = {:.6g} s (dt {:.3g} s) failed in "
                       "coupling subiteration {}{}",
-                      solid_start.time, dt, k + 1, root_ ? ": " + reason : ""));
+                      start_time, dt, k + 1, root_ ? ": " + reason : ""));
     }
     stats.residuals.push_back(message[2]);
     if (root_)
