@@ -196,18 +196,8 @@ TEST(CutCell, UniformFlowMovingWithTheBodyIsDivergenceFree) {
       for (i[0] = 0; i[0] < n; ++i[0]) {
         const auto k = static_cast<std::size_t>(cells.linear(i));
         if (c.state[3][k] != grid::PointState::kFluid) continue;
-        double balance = c.boundary_flux[k];
-        bool is_cut = c.boundary_flux[k] != 0;
-        for (int d = 0; d < 3; ++d)
-          for (int o = 0; o < 2; ++o) {
-            grid::GridIndex f = i;
-            f[d] += o;
-            const auto kf = static_cast<std::size_t>(layout.readable[d].linear(f));
-            const double flux = c.state[d][kf] == grid::PointState::kFluid
-                                    ? c.aperture[d][kf] * velocity[d]
-                                    : c.aperture[d][kf] * c.body_velocity[d][kf];
-            balance += (o ? 1 : -1) * h * h * flux;
-          }
+        const bool is_cut = c.boundary_flux[k] != 0;
+        const double balance = test::uniform_flow_balance(c, layout, velocity, h, i);
         worst = std::max(worst, std::abs(balance));
         total += std::abs(c.boundary_flux[k]);
         cut += is_cut;

@@ -159,17 +159,7 @@ TEST(GapClosing, UniformFlowMovingWithThePlatesStaysDivergenceFreeAcrossAClosedG
       for (i[0] = 0; i[0] < kN; ++i[0]) {
         const auto k = static_cast<std::size_t>(cells.linear(i));
         if (c.state[3][k] != grid::PointState::kFluid) continue;
-        double balance = c.boundary_flux[k];
-        for (int d = 0; d < 3; ++d)
-          for (int o = 0; o < 2; ++o) {
-            grid::GridIndex f = i;
-            f[d] += o;
-            const auto kf = static_cast<std::size_t>(layout.readable[d].linear(f));
-            const double flux = c.state[d][kf] == grid::PointState::kFluid
-                                    ? c.aperture[d][kf] * velocity[d]
-                                    : c.aperture[d][kf] * c.body_velocity[d][kf];
-            balance += (o ? 1 : -1) * kH * kH * flux;
-          }
+        const double balance = test::uniform_flow_balance(c, layout, velocity, kH, i);
         bool beside = false;  // a closed cell beside it
         for (int d = 0; d < 3; ++d)
           for (int o : {-1, 1}) {

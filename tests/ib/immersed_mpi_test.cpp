@@ -157,6 +157,24 @@ ImmersedCase lid_driven_sphere(int n, int steps) {
   return c;
 }
 
+// Moves body 0 from its vertices `rest` along x by A sin(w t) max(0, 1 - (y^2 + z^2) /
+// 0.5), A = 0.02, w = 6, with the matching vertex velocities (as the coupling moves a
+// leaflet).
+std::function<void(ib::ImmersedBoundary&, double)> bulging(const Eigen::Matrix3Xd& rest) {
+  return [rest](ib::ImmersedBoundary& bodies, double t) {
+    const double amplitude = 0.02, w = 6.0;
+    Eigen::Matrix3Xd points = rest;
+    Eigen::Matrix3Xd velocity = Eigen::Matrix3Xd::Zero(3, rest.cols());
+    for (Eigen::Index j = 0; j < rest.cols(); ++j) {
+      const double shape =
+          std::max(0.0, 1 - (rest(1, j) * rest(1, j) + rest(2, j) * rest(2, j)) / 0.5);
+      points(0, j) += amplitude * std::sin(w * t) * shape;
+      velocity(0, j) = amplitude * w * std::cos(w * t) * shape;
+    }
+    bodies.move_body(0, points, velocity);
+  };
+}
+
 // A thin curved plate (a leaflet, kThin) across a square duct between pressures 1 Pa and 0
 // (2n x n x n cells), its mid-surface x = 1 + 0.3 h + b (1 - (y^2 + z^2) / 0.98) over
 // [-0.7, 0.7]^2 (reaching beyond the walls), deforming along x by A sin(w t) max(0, 1 -
@@ -164,7 +182,7 @@ ImmersedCase lid_driven_sphere(int n, int steps) {
 // in the middle of the duct, where the 2-rank partition splits it: the two faces of the
 // numerical thickness lie on different ranks.
 ImmersedCase thin_plate_in_duct(int n, int steps) {
-  const double h = 1.0 / n, amplitude = 0.02, w = 6.0, bulge = 0.01;
+  const double h = 1.0 / n, bulge = 0.01;  // moved by bulging()
   ImmersedCase c;
   c.name = "thin plate moving across a duct";
   fluid::FluidModel& m = c.model;
@@ -198,17 +216,7 @@ ImmersedCase thin_plate_in_duct(int n, int steps) {
   c.dt = 0.02;
   c.steps = steps;
   c.velocity_scale = 0.5;
-  c.move = [rest, amplitude, w](ib::ImmersedBoundary& bodies, double t) {
-    Eigen::Matrix3Xd points = rest;
-    Eigen::Matrix3Xd velocity = Eigen::Matrix3Xd::Zero(3, rest.cols());
-    for (Eigen::Index j = 0; j < rest.cols(); ++j) {
-      const double shape =
-          std::max(0.0, 1 - (rest(1, j) * rest(1, j) + rest(2, j) * rest(2, j)) / 0.5);
-      points(0, j) += amplitude * std::sin(w * t) * shape;
-      velocity(0, j) = amplitude * w * std::cos(w * t) * shape;
-    }
-    bodies.move_body(0, points, velocity);
-  };
+  c.move = bulging(rest);
   return c;
 }
 
@@ -236,18 +244,7 @@ ImmersedCase coapting_plates_in_duct(int n, int steps, int shift = 0) {
   flat.surface.points.row(0).setConstant(x0 - 0.5 * s);
   const Eigen::Matrix3Xd rest = moving.surface.points;
   c.bodies.push_back(flat);  // (moving is not valid after this)
-  c.move = [rest](ib::ImmersedBoundary& bodies, double t) {
-    const double amplitude = 0.02, w = 6.0;
-    Eigen::Matrix3Xd points = rest;
-    Eigen::Matrix3Xd velocity = Eigen::Matrix3Xd::Zero(3, rest.cols());
-    for (Eigen::Index j = 0; j < rest.cols(); ++j) {
-      const double shape =
-          std::max(0.0, 1 - (rest(1, j) * rest(1, j) + rest(2, j) * rest(2, j)) / 0.5);
-      points(0, j) += amplitude * std::sin(w * t) * shape;
-      velocity(0, j) = amplitude * w * std::cos(w * t) * shape;
-    }
-    bodies.move_body(0, points, velocity);
-  };
+  c.move = bulging(rest);
   return c;
 }
 
