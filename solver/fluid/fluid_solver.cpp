@@ -1044,13 +1044,19 @@ int FluidSolver::Impl::solve(KSP ksp, Vec b, Vec x, const char* what, double* re
       return its;
     }
   }
-  if (reason == KSP_DIVERGED_BREAKDOWN || reason == KSP_DIVERGED_BREAKDOWN_BICG) {
+  if (reason == KSP_DIVERGED_BREAKDOWN || reason == KSP_DIVERGED_BREAKDOWN_BICG ||
+      reason == KSP_DIVERGED_ITS) {
     // BiCGStab can break down on special right-hand sides (e.g. a start from rest where
-    // only a few boundary rows are non-zero): solve this system once more with GMRES.
+    // only a few boundary rows are non-zero), or stall with an erratic residual (near-wall
+    // reconstruction rows of a body moving fast: 6.9e-9 after 100 iterations, 4.1e-5 after
+    // 150, 1.9e-10 after 500, against 1.7e-13 asked): solve this system once more with
+    // GMRES, from the last iterate.
     KSPType type = nullptr;
     VS_PETSC(KSPGetType(ksp, &type));
     if (type && std::string(type) == KSPBCGS) {
-      log::debug("{} solve: BiCGStab broke down (residual {:.3e}); retrying with GMRES", what, rn);
+      log::debug("{} solve: BiCGStab {} (residual {:.3e} after {} iterations); retrying with GMRES",
+                 what, reason == KSP_DIVERGED_ITS ? "reached its iteration limit" : "broke down",
+                 rn, its);
       VS_PETSC(KSPSetType(ksp, KSPGMRES));
       VS_PETSC(KSPSolve(ksp, b, x));
       VS_PETSC(KSPGetConvergedReason(ksp, &reason));
